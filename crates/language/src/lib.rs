@@ -1,0 +1,30 @@
+//! The task language of taskgram: lexing, parsing (with spans on every node
+//! and error recovery), name resolution into a [`Program`], and diagnostics
+//! rendered with file, line, column, the source line and a caret.
+//!
+//! This crate knows nothing of robots, simulation or the file system: it
+//! turns source text into a program or a list of diagnostics.
+
+pub mod ast;
+pub mod diagnostic;
+pub mod lexer;
+pub mod parser;
+pub mod program;
+pub mod resolve;
+pub mod span;
+
+pub use diagnostic::{Diagnostic, Severity, render_all};
+pub use program::*;
+pub use span::{Source, Span};
+
+/// Parse and resolve a source text. On success the program comes with any
+/// warnings; on failure every error (and warning) found.
+pub fn compile(text: &str) -> Result<(Program, Vec<Diagnostic>), Vec<Diagnostic>> {
+    let (file, mut diags) = parser::parse(text);
+    let (program, more) = resolve::resolve(&file);
+    diags.extend(more);
+    match program {
+        Some(p) if !diags.iter().any(Diagnostic::is_error) => Ok((p, diags)),
+        _ => Err(diags),
+    }
+}

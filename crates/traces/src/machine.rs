@@ -1,0 +1,471 @@
+//! An operational form of the trace semantics of spec Section 3: a
+//! configuration is the continuation of a derivation (a stack of frames,
+//! parallel strings holding one configuration per branch), interned so that
+//! equal configurations share one id. Stepping a set of configurations by an
+//! event decides membership without enumerating the language.
+//!
+//! The correspondence with the S/F/R sets: a word is in S(main) when some
+//! configuration reached by it is `EMPTY`; in F with outcome failure when one
+//! is `FAILED`; in F with outcome nonterminating (equivalently in R) when one
+//! is *running* (a primitive servo runs and every parallel branch is either
+//! running or has ended).
+
+use crate::lang::{Elem, Label, Language, Outcome};
+use std::collections::{HashMap, HashSet};
+
+pub type Conf = u32;
+/// Nothing left to do: success.
+pub const EMPTY: Conf = 0;
+/// Ended by a failure: no further event is allowed.
+pub const FAILED: Conf = 1;
+
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+enum Frame {
+    /// Elements `pos..` of an alternative remain.
+    Rest { alt: u32, pos: u32 },
+    /// A nonterminal to expand.
+    Sym(u32),
+    /// Waiting for `C_t`.
+    Start(u32),
+    /// Primitive servo `t` running: waiting for `G_t` or `¬I_t`.
+    Run(u32),
+    /// Waiting for `σ` or `¬σ`.
+    Cond { yes: Label, no: Label, body: u32 },
+    /// Branch configurations of a parallel string.
+    Par(Box<[Conf]>),
+    /// Composite task `T`'s grammar has succeeded: waiting for `G_T` or `¬G_T`.
+    /// While it is on the stack, everything above runs inside `T`.
+    CompEnd(u32),
+}
+
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+struct Node {
+    frame: Frame,
+    tail: Conf,
+}
+
+/// The interning arena of configurations for one language.
+#[derive(Debug)]
+pub struct Machine<'l> {
+    lang: &'l Language,
+    nodes: Vec<Option<Node>>,
+    index: HashMap<Node, Conf>,
+}
+
+impl<'l> Machine<'l> {
+    pub fn new(lang: &'l Language) -> Machine<'l> {
+        Machine {
+            lang,
+            nodes: vec![None, None],
+            index: HashMap::new(),
+        }
+    }
+
+    pub fn language(&self) -> &'l Language {
+        self.lang
+    }
+
+    /// Number of interned configurations (for memory limits).
+    pub fn size(&self) -> usize {
+        self.nodes.len()
+    }
+
+    fn cons(&mut self, frame: Frame, tail: Conf) -> Conf {
+        if tail == FAILED {
+            return FAILED;
+        }
+        let node = Node { frame, tail };
+        if let Some(c) = self.index.get(&node) {
+            return *c;
+        }
+        let c = self.nodes.len() as Conf;
+        self.nodes.push(Some(node.clone()));
+        self.index.insert(node, c);
+        c
+    }
+
+    fn node(&self, c: Conf) -> Option<&Node> {
+        self.nodes[c as usize].as_ref()
+    }
+
+    fn push_alt(&mut self, alt: u32, tail: Conf) -> Conf {
+        if self.lang.alts[alt as usize].is_empty() {
+            tail
+        } else {
+            self.cons(Frame::Rest { alt, pos: 0 }, tail)
+        }
+    }
+
+    /// The head-normal configurations of the main symbol before any event.
+    pub fn initial(&mut self) -> Vec<Conf> {
+        let c = self.push_alt(self.lang.main_alt, EMPTY);
+        let mut out = Vec::new();
+        self.close(c, &mut out);
+        out
+    }
+
+    /// Expand `c` by leftmost derivation until each result waits for an
+    /// event (or is `EMPTY` / `FAILED`); append the results to `out`.
+    pub fn close(&mut self, c: Conf, out: &mut Vec<Conf>) {
+        let mut seen = HashSet::new();
+        self.close_into(c, out, &mut seen);
+    }
+
+    fn close_into(&mut self, c: Conf, out: &mut Vec<Conf>, seen: &mut HashSet<Conf>) {
+        // Derivation loops that reach no servo are rejected by the analyser;
+        // `seen` only keeps a bad grammar from hanging this function.
+        if !seen.insert(c) {
+            return;
+        }
+        let Some(node) = self.node(c).cloned() else {
+            push_unique(out, c);
+            return;
+        };
+        match node.frame {
+            Frame::Rest { alt, pos } => {
+                let elems = &self.lang.alts[alt as usize];
+                let elem = elems[pos as usize].clone();
+                let rest = if (pos as usize) + 1 < elems.len() {
+                    self.cons(Frame::Rest { alt, pos: pos + 1 }, node.tail)
+                } else {
+                    node.tail
+                };
+                match elem {
+                    Elem::Nt(n) => {
+                        let s = self.cons(Frame::Sym(n), rest);
+                        self.close_into(s, out, seen);
+                    }
+                    Elem::Servo(t) => {
+                        let s = self.cons(Frame::Start(t), rest);
+                        push_unique(out, s);
+                    }
+                    Elem::Cond { yes, no, body } => {
+                        let s = self.cons(Frame::Cond { yes, no, body }, rest);
+                        push_unique(out, s);
+                    }
+                    Elem::Par(branches) => {
+                        let mut sets = Vec::with_capacity(branches.len());
+                        for b in branches.iter() {
+                            let start = self.push_alt(*b, EMPTY);
+                            let mut set = Vec::new();
+                            self.close(start, &mut set);
+                            sets.push(set);
+                        }
+                        let mut results = Vec::new();
+                        for combo in product(&sets) {
+                            self.finish_par(combo, rest, &mut results);
+                        }
+                        for r in results {
+                            self.close_into(r, out, seen);
+                        }
+                    }
+                }
+            }
+            Frame::Sym(n) => {
+                let alts = self.lang.nts[n as usize].clone();
+                for a in alts {
+                    let s = self.push_alt(a, node.tail);
+                    self.close_into(s, out, seen);
+                }
+            }
+            _ => push_unique(out, c),
+        }
+    }
+
+    /// A parallel string with these branch states, continuing with `tail`:
+    /// gone when all branches succeeded, failed when all ended and one failed.
+    fn finish_par(&mut self, branches: Vec<Conf>, tail: Conf, out: &mut Vec<Conf>) {
+        if branches.iter().all(|b| *b == EMPTY) {
+            out.push(tail);
+        } else if branches.iter().all(|b| *b == EMPTY || *b == FAILED) {
+            out.push(FAILED);
+        } else {
+            let c = self.cons(Frame::Par(branches.into_boxed_slice()), tail);
+            out.push(c);
+        }
+    }
+
+    /// Every head-normal configuration reached from `c` by the event `e`.
+    pub fn step(&mut self, c: Conf, e: Label, out: &mut Vec<Conf>) {
+        let Some(node) = self.node(c).cloned() else {
+            return;
+        };
+        let lang = self.lang;
+        // An enclosing composite's invariant may break whenever something runs.
+        if let Some(t) = lang.label_task(e)
+            && lang.tasks[t as usize].broken == e
+            && lang.tasks[t as usize].composite.is_some()
+            && self.encloses(c, t)
+            && self.running(c)
+        {
+            push_unique(out, FAILED);
+        }
+        let mut next = Vec::new();
+        match node.frame {
+            Frame::Start(t) if lang.tasks[t as usize].start == e => {
+                match lang.tasks[t as usize].composite {
+                    Some(start) => {
+                        let end = self.cons(Frame::CompEnd(t), node.tail);
+                        next.push(self.cons(Frame::Sym(start), end));
+                    }
+                    None => next.push(self.cons(Frame::Run(t), node.tail)),
+                }
+            }
+            Frame::Run(t) => {
+                let tl = &lang.tasks[t as usize];
+                if tl.goal == e {
+                    next.push(node.tail);
+                }
+                if tl.broken == e {
+                    next.push(FAILED);
+                }
+            }
+            Frame::Cond { yes, no, body } => {
+                if yes == e {
+                    next.push(self.push_alt(body, node.tail));
+                }
+                if no == e {
+                    next.push(node.tail);
+                }
+            }
+            Frame::CompEnd(t) => {
+                let tl = &lang.tasks[t as usize];
+                if tl.goal == e {
+                    next.push(node.tail);
+                }
+                if tl.goal_failed == e {
+                    next.push(FAILED);
+                }
+            }
+            Frame::Par(branches) => {
+                for (i, b) in branches.iter().enumerate() {
+                    if *b == EMPTY || *b == FAILED {
+                        continue;
+                    }
+                    let mut moved = Vec::new();
+                    self.step(*b, e, &mut moved);
+                    for m in moved {
+                        let mut nb = branches.to_vec();
+                        nb[i] = m;
+                        self.finish_par(nb, node.tail, &mut next);
+                    }
+                }
+            }
+            _ => {}
+        }
+        for n in next {
+            let mut closed = Vec::new();
+            self.close(n, &mut closed);
+            for c in closed {
+                push_unique(out, c);
+            }
+        }
+    }
+
+    /// Whether composite task `t` encloses the running part of `c`.
+    fn encloses(&self, mut c: Conf, t: u32) -> bool {
+        while let Some(node) = self.node(c) {
+            if node.frame == Frame::CompEnd(t) {
+                return true;
+            }
+            c = node.tail;
+        }
+        false
+    }
+
+    /// Whether time can pass in `c`: a primitive servo runs, and every
+    /// parallel branch is running or has ended (spec: R(α)).
+    pub fn running(&self, c: Conf) -> bool {
+        match self.node(c).map(|n| &n.frame) {
+            Some(Frame::Run(_)) => true,
+            Some(Frame::Par(bs)) => {
+                let mut any = false;
+                for b in bs.iter() {
+                    if self.running(*b) {
+                        any = true;
+                    } else if *b != EMPTY && *b != FAILED {
+                        return false;
+                    }
+                }
+                any
+            }
+            _ => false,
+        }
+    }
+
+    /// The outcome if the word ends in configuration `c`.
+    pub fn accepts(&self, c: Conf) -> Option<Outcome> {
+        match c {
+            EMPTY => Some(Outcome::Success),
+            FAILED => Some(Outcome::Failure),
+            _ if self.running(c) => Some(Outcome::Nonterminating),
+            _ => None,
+        }
+    }
+
+    /// The events `c` can take next.
+    pub fn expected(&self, c: Conf, out: &mut Vec<Label>) {
+        let Some(node) = self.node(c) else {
+            return;
+        };
+        let lang = self.lang;
+        match &node.frame {
+            Frame::Start(t) => push_unique(out, lang.tasks[*t as usize].start),
+            Frame::Run(t) => {
+                push_unique(out, lang.tasks[*t as usize].broken);
+                push_unique(out, lang.tasks[*t as usize].goal);
+            }
+            Frame::Cond { yes, no, .. } => {
+                push_unique(out, *no);
+                push_unique(out, *yes);
+            }
+            Frame::CompEnd(t) => {
+                push_unique(out, lang.tasks[*t as usize].goal_failed);
+                push_unique(out, lang.tasks[*t as usize].goal);
+            }
+            Frame::Par(bs) => {
+                for b in bs.iter() {
+                    self.expected(*b, out);
+                }
+            }
+            Frame::Rest { .. } | Frame::Sym(_) => {}
+        }
+        if self.running(c) {
+            let mut cur = node.tail;
+            while let Some(n) = self.node(cur) {
+                if let Frame::CompEnd(t) = n.frame {
+                    push_unique(out, lang.tasks[t as usize].broken);
+                }
+                cur = n.tail;
+            }
+        }
+    }
+}
+
+fn push_unique<T: PartialEq>(v: &mut Vec<T>, x: T) {
+    if !v.contains(&x) {
+        v.push(x);
+    }
+}
+
+/// The cartesian product of the branch sets.
+fn product(sets: &[Vec<Conf>]) -> Vec<Vec<Conf>> {
+    let mut acc: Vec<Vec<Conf>> = vec![Vec::new()];
+    for set in sets {
+        let mut next = Vec::with_capacity(acc.len() * set.len());
+        for prefix in &acc {
+            for c in set {
+                let mut p = prefix.clone();
+                p.push(*c);
+                next.push(p);
+            }
+        }
+        acc = next;
+    }
+    acc
+}
+
+/// Where a membership check stopped.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Membership {
+    /// The trace is a member, with every outcome it can have (usually one).
+    Member(Vec<Outcome>),
+    NotMember {
+        /// Events matched before the trace left the language.
+        matched: usize,
+        /// Events that would have kept it a member at that point.
+        expected: Vec<Label>,
+        /// The event that broke it; `None` when the trace ended too early.
+        got: Option<usize>,
+    },
+}
+
+/// Incremental membership: feed events one at a time, as an executor does.
+#[derive(Debug)]
+pub struct Checker<'l> {
+    machine: Machine<'l>,
+    current: Vec<Conf>,
+    matched: usize,
+}
+
+impl<'l> Checker<'l> {
+    pub fn new(lang: &'l Language) -> Checker<'l> {
+        let mut machine = Machine::new(lang);
+        let current = machine.initial();
+        Checker {
+            machine,
+            current,
+            matched: 0,
+        }
+    }
+
+    /// Take one event; `false` (and no change) when it is not allowed here.
+    pub fn feed(&mut self, e: Label) -> bool {
+        let mut next = Vec::new();
+        for c in self.current.clone() {
+            self.machine.step(c, e, &mut next);
+        }
+        if next.is_empty() {
+            return false;
+        }
+        next.sort_unstable();
+        self.current = next;
+        self.matched += 1;
+        true
+    }
+
+    pub fn matched(&self) -> usize {
+        self.matched
+    }
+
+    /// The outcomes the trace fed so far would have if it ended now.
+    pub fn outcomes(&self) -> Vec<Outcome> {
+        let mut o: Vec<Outcome> = self
+            .current
+            .iter()
+            .filter_map(|c| self.machine.accepts(*c))
+            .collect();
+        o.sort();
+        o.dedup();
+        o
+    }
+
+    /// The events allowed next.
+    pub fn expected(&self) -> Vec<Label> {
+        let mut out = Vec::new();
+        for c in &self.current {
+            self.machine.expected(*c, &mut out);
+        }
+        out.sort();
+        out
+    }
+}
+
+/// Decide whether `trace` is in the predicted language. `None` in the trace
+/// stands for an event the program does not know.
+pub fn check(lang: &Language, trace: &[Option<Label>]) -> Membership {
+    let mut checker = Checker::new(lang);
+    for (i, e) in trace.iter().enumerate() {
+        let ok = match e {
+            Some(l) => checker.feed(*l),
+            None => false,
+        };
+        if !ok {
+            return Membership::NotMember {
+                matched: i,
+                expected: checker.expected(),
+                got: Some(i),
+            };
+        }
+    }
+    let outcomes = checker.outcomes();
+    if outcomes.is_empty() {
+        Membership::NotMember {
+            matched: trace.len(),
+            expected: checker.expected(),
+            got: None,
+        }
+    } else {
+        Membership::Member(outcomes)
+    }
+}
