@@ -2,7 +2,6 @@
 //! (file, line, column, the source line and a caret).
 
 use crate::span::{Source, Span};
-use std::fmt::Write as _;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Severity {
@@ -140,13 +139,7 @@ impl Diagnostic {
             // Rendering into memory cannot fail in practice; fall back to the headline.
             return self.headline(source);
         }
-        let mut text = String::from_utf8_lossy(&out).into_owned();
-        // Always lead with the grep-able one-line form.
-        let mut rendered = String::new();
-        let _ = writeln!(rendered, "{}", self.headline(source));
-        rendered.push_str(&text);
-        text.clear();
-        rendered
+        String::from_utf8_lossy(&out).into_owned()
     }
 }
 

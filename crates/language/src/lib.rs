@@ -20,11 +20,19 @@ pub use span::{Source, Span};
 /// Parse and resolve a source text. On success the program comes with any
 /// warnings; on failure every error (and warning) found.
 pub fn compile(text: &str) -> Result<(Program, Vec<Diagnostic>), Vec<Diagnostic>> {
-    let (file, mut diags) = parser::parse(text);
-    let (program, more) = resolve::resolve(&file);
-    diags.extend(more);
+    let (program, diags) = compile_partial(text);
     match program {
         Some(p) if !diags.iter().any(Diagnostic::is_error) => Ok((p, diags)),
         _ => Err(diags),
     }
+}
+
+/// Parse and resolve, keeping the program even when there are errors (with
+/// the references that failed left out), so that later passes can report
+/// more errors in the same run.
+pub fn compile_partial(text: &str) -> (Option<Program>, Vec<Diagnostic>) {
+    let (file, mut diags) = parser::parse(text);
+    let (program, more) = resolve::resolve(&file);
+    diags.extend(more);
+    (program, diags)
 }

@@ -7,14 +7,15 @@ use crate::program::*;
 use crate::span::Span;
 use std::collections::HashMap;
 
-/// Resolve a parsed file. Returns the program (when there are no errors)
-/// and every diagnostic found.
+/// Resolve a parsed file. Returns the program (whenever its structure could
+/// be built, even with errors: references that did not resolve are left
+/// out, so that later passes can still report what they find) and every
+/// diagnostic found.
 pub fn resolve(file: &ast::File) -> (Option<Program>, Vec<Diagnostic>) {
     let mut r = Resolver::default();
     r.declare(file);
     let program = r.build(file);
-    let ok = !r.diags.iter().any(Diagnostic::is_error);
-    (program.filter(|_| ok), r.diags)
+    (program, r.diags)
 }
 
 #[derive(Default)]
@@ -180,7 +181,11 @@ impl Resolver {
             let _ = gid;
         }
 
-        let main = self.main(file, &mains, &grammars);
+        // With a bad `main` (already reported), analyse the first grammar so
+        // that its errors are found in the same run.
+        let main = self
+            .main(file, &mains, &grammars)
+            .or_else(|| (!grammars.is_empty()).then_some(Main::Grammar(GrammarId(0))));
         let program = Program {
             tasks,
             conditions,
@@ -472,6 +477,9 @@ fn misplaced_predicate(name: &str, span: Span) -> Diagnostic {
 /// The closest name within a small edit distance, for "did you mean".
 pub fn suggest<'a>(name: &str, candidates: impl Iterator<Item = &'a str>) -> Option<String> {
     let mut best: Option<(usize, &str)> = None;
+    if name.chars().count() < 3 {
+        return None;
+    }
     for c in candidates {
         let d = edit_distance(name, c);
         let limit = (name.len().max(c.len()) / 3).max(1);

@@ -394,30 +394,21 @@ fn loops(program: &Program, lang: &Language, a: &Analyser<'_>, diags: &mut Vec<D
             &mut |cycle| {
                 let min = cycle.iter().map(|(x, _)| *x).min().unwrap_or(0);
                 if reported.insert(min) {
-                    let (head, span) = cycle[0];
-                    let names: Vec<String> = cycle
-                        .iter()
-                        .map(|(x, _)| program.nonterminal(NtId(*x)).name.clone())
-                        .collect();
-                    let mut chain = names.join(" → ");
-                    chain.push_str(" → ");
-                    chain.push_str(&names[0]);
-                    let mut d = Diagnostic::error(
+                    let name = |x: u32| program.nonterminal(NtId(x)).name.clone();
+                let names: Vec<String> = cycle.iter().map(|(x, _)| name(*x)).collect();
+                let chain = format!("{} → {}", names.join(" → "), names[0]);
+                let next = |k: usize| names[(k + 1) % names.len()].clone();
+                let mut d = Diagnostic::error(
                     "E0201",
-                    span,
-                    format!(
-                        "derivation loop reaches no control strategy: {chain}",
-                    ),
+                    cycle[0].1,
+                    format!("derivation loop reaches no control strategy: {chain}"),
                 )
-                .with_label(format!("`{}` can be rewritten to a string that starts with itself", program.nonterminal(NtId(head)).name))
+                .with_label(format!("`{}` starts with `{}` here", names[0], next(0)))
                 .with_note("leftmost derivation would expand forever without starting a servo; the interpreter would hang without moving the robot");
-                    for (x, s) in cycle.iter().skip(1) {
-                        d = d.with_secondary(
-                            *s,
-                            format!("through `{}`", program.nonterminal(NtId(*x)).name),
-                        );
-                    }
-                    diags.push(d);
+                for (k, (_, s)) in cycle.iter().enumerate().skip(1) {
+                    d = d.with_secondary(*s, format!("`{}` starts with `{}` here", names[k], next(k)));
+                }
+                diags.push(d);
                 }
             },
         );

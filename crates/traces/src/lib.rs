@@ -49,7 +49,18 @@ pub fn analyse(program: &Program) -> Result<Analysis, Vec<Diagnostic>> {
 
 /// Compile source text and analyse it: the usual entry point.
 pub fn analyse_source(text: &str) -> Result<(Program, Analysis), Vec<Diagnostic>> {
-    let (program, mut warnings) = taskgram_language::compile(text)?;
+    let (program, mut warnings) = taskgram_language::compile_partial(text);
+    let Some(program) = program else {
+        return Err(warnings);
+    };
+    if warnings.iter().any(Diagnostic::is_error) {
+        // Still report the analyser's errors (derivation loops) in the same
+        // run; its warnings could be artefacts of what did not resolve.
+        let language = Language::new(&program);
+        let (_, diags) = analysis::analyse(&program, &language);
+        warnings.extend(diags.into_iter().filter(Diagnostic::is_error));
+        return Err(warnings);
+    }
     match analyse(&program) {
         Ok(mut a) => {
             warnings.append(&mut a.diagnostics);

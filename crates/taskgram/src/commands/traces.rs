@@ -1,0 +1,171 @@
+//! `taskgram traces FILE`: the predicted language of a program.
+
+use crate::Format;
+use crate::input::Loaded;
+use serde_json::json;
+use std::io::{self, Write};
+use taskgram_traces::{Enumerator, Label, Language, OutcomePoint, Outcome};
+
+/// Length bound used for an infinite language when none is given.
+pub const DEFAULT_INFINITE_MAX_LEN: usize = 10;
+/// Enumeration stops after this many traces unless told otherwise.
+pub const DEFAULT_LIMIT: usize = 100_000;
+
+#[derive(Debug, Clone)]
+pub struct TracesConfig {
+    pub max_len: Option<usize>,
+    pub limit: usize,
+    pub format: Format,
+}
+
+/// What the listing covered.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Summary {
+    pub count: usize,
+    pub max_len: usize,
+    pub truncated: bool,
+    pub limit_hit: bool,
+}
+
+fn words(lang: &Language, w: &[Label]) -> Vec<String> {
+    w.iter().map(|l| lang.name(*l).to_string()).collect()
+}
+
+/// Write the listing to `out` (streamed) and notices to `err`.
+pub fn run(loaded: &Loaded, cfg: &TracesConfig, out: &mut dyn Write, err: &mut dyn Write) -> io::Result<Summary> {
+    let a = &loaded.analysis;
+    let lang = &a.language;
+    let finite = a.facts.finite;
+    let bound = cfg
+        .max_len
+        .unwrap_or(if finite { usize::MAX } else { DEFAULT_INFINITE_MAX_LEN });
+    let summary = match cfg.format {
+        Format::Json => {
+            write!(
+                out,
+                "{{\"main\":{},\"finite\":{},\"traces\":[",
+                json!(lang.main_name),
+                finite
+            )?;
+            let mut e = Enumerator::new(lang, bound);
+            let mut count = 0;
+            let mut longest = 0;
+            let mut limit_hit = false;
+            for (w, o) in e.by_ref() {
+                if count == cfg.limit {
+                    limit_hit = true;
+                    break;
+                }
+                if count > 0 {
+                    out.write_all(b",")?;
+                }
+                let item = json!({"events": words(lang, &w), "outcome": o.as_str()});
+                write!(out, "{item}")?;
+                count += 1;
+                longest = longest.max(w.len());
+            }
+            let max_len = if bound == usize::MAX { longest } else { bound };
+            let truncated = limit_hit || e.longer_exists() || !finite;
+            writeln!(out, "],\"max_len\":{max_len},\"truncated\":{truncated}}}")?;
+            Summary {
+                count,
+                max_len,
+                truncated,
+                limit_hit,
+            }
+        }
+        Format::Text => {
+            let name = &loaded.source.name;
+            writeln!(
+                out,
+                "{name}: main `{}`, {} language",
+                lang.main_name,
+                if finite { "finite" } else { "infinite" }
+            )?;
+            let mut count = 0;
+            let mut longest = 0;
+            let mut limit_hit = false;
+            let mut longer = false;
+            for outcome in Outcome::ALL {
+                let mut e = Enumerator::new(lang, bound);
+                let mut first = true;
+                for (w, o) in e.by_ref() {
+                    if o != outcome {
+                        continue;
+                    }
+                    if count == cfg.limit {
+                        limit_hit = true;
+                        break;
+                    }
+                    if first {
+                        writeln!(out, "\n{outcome}:")?;
+                        first = false;
+                    }
+                    let text = if w.is_empty() { "ε".to_string() } else { words(lang, &w).join(" ") };
+                    writeln!(out, "  {text}")?;
+                    count += 1;
+                    longest = longest.max(w.len());
+                }
+                longer |= e.longer_exists();
+                if limit_hit {
+                    break;
+                }
+            }
+            let max_len = if bound == usize::MAX { longest } else { bound };
+            let truncated = limit_hit || longer || !finite;
+            writeln!(out)?;
+            if !truncated {
+                writeln!(out, "{count} traces: the complete language")?;
+            } else if limit_hit {
+                writeln!(out, "{count} traces listed: truncated at the limit of {} (raise it with --limit)", cfg.limit)?;
+            } else {
+                writeln!(
+                    out,
+                    "{count} traces of at most {max_len} events: the language has longer ones (raise --max-len)"
+                )?;
+            }
+            write_points(loaded, out)?;
+            Summary {
+                count,
+                max_len,
+                truncated,
+                limit_hit,
+            }
+        }
+    };
+    if summary.limit_hit {
+        writeln!(err, "note: truncated: stopped after {} traces (--limit)", cfg.limit)?;
+    }
+    Ok(summary)
+}
+
+/// Shortest-example search bounds for outcome points.
+pub const POINT_SEARCH_LEN: usize = 200;
+pub const POINT_SEARCH_NODES: usize = 200_000;
+
+pub fn point_examples(loaded: &Loaded) -> Vec<(OutcomePoint, Option<Vec<Label>>)> {
+    let a = &loaded.analysis;
+    taskgram_traces::points::shortest_examples(&a.language, &a.points, POINT_SEARCH_LEN, POINT_SEARCH_NODES)
+}
+
+fn write_points(loaded: &Loaded, out: &mut dyn Write) -> io::Result<()> {
+    let lang = &loaded.analysis.language;
+    let examples = point_examples(loaded);
+    writeln!(
+        out,
+        "\noutcome points ({}): each way the program can end, with a shortest example",
+        examples.len()
+    )?;
+    let width = examples.iter().map(|(p, _)| p.name(lang).chars().count()).max().unwrap_or(0);
+    for (p, ex) in &examples {
+        let name = p.name(lang);
+        let pad = " ".repeat(width - name.chars().count());
+        let ex = match ex {
+            Some(w) if w.is_empty() => "ε".to_string(),
+            Some(w) => words(lang, w).join(" "),
+            None => "(no example found within the search bound)".to_string(),
+        };
+        writeln!(out, "  {name}{pad}  {:<14}  {ex}", p.outcome().as_str())?;
+    }
+    Ok(())
+}

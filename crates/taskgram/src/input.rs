@@ -1,0 +1,74 @@
+//! Reading user files and turning problems with them into messages with a
+//! place (exit code 2).
+
+use std::path::{Path, PathBuf};
+use taskgram_language::{Diagnostic, Program, Source, render_all};
+use taskgram_traces::Analysis;
+
+/// Bad input: the message is ready to print (it already names the file,
+/// line and column where there is one).
+#[derive(Debug, thiserror::Error)]
+pub enum InputError {
+    #[error("error: cannot read `{}`: {source}", path.display())]
+    Read {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{rendered}error: `{}` has {count} error{}", path.display(), if *count == 1 { "" } else { "s" })]
+    Program {
+        path: PathBuf,
+        rendered: String,
+        count: usize,
+    },
+    #[error("error: {0}")]
+    Other(String),
+}
+
+/// A program loaded from a file, with its analysis and source.
+#[derive(Debug)]
+pub struct Loaded {
+    pub source: Source,
+    pub program: Program,
+    pub analysis: Analysis,
+}
+
+impl Loaded {
+    /// Warnings, rendered.
+    pub fn warnings(&self, color: bool) -> String {
+        render_all(&self.analysis.diagnostics, &self.source, color)
+    }
+}
+
+pub fn read(path: &Path) -> Result<String, InputError> {
+    std::fs::read_to_string(path).map_err(|source| InputError::Read {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+/// Read, parse, resolve and analyse a `.task` file.
+pub fn load_program(path: &Path, color: bool) -> Result<Loaded, InputError> {
+    let text = read(path)?;
+    load_program_text(path, text, color)
+}
+
+pub fn load_program_text(path: &Path, text: String, color: bool) -> Result<Loaded, InputError> {
+    let source = Source::new(path.display().to_string(), text);
+    match taskgram_traces::analyse_source(&source.text) {
+        Ok((program, analysis)) => Ok(Loaded {
+            source,
+            program,
+            analysis,
+        }),
+        Err(diags) => Err(program_error(path, &source, &diags, color)),
+    }
+}
+
+pub fn program_error(path: &Path, source: &Source, diags: &[Diagnostic], color: bool) -> InputError {
+    InputError::Program {
+        path: path.to_path_buf(),
+        rendered: render_all(diags, source, color),
+        count: diags.iter().filter(|d| d.is_error()).count(),
+    }
+}

@@ -1,0 +1,163 @@
+//! `taskgram`: argument parsing only; the work is in the library.
+
+use clap::{Parser, Subcommand};
+use std::io::{IsTerminal, Write};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use taskgram::commands::{analyse, check, traces};
+use taskgram::{Format, InputError, exit, load_program};
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "taskgram",
+    version,
+    about = "Task grammars for robot programs: predict every way a program can end, run it on a simulated arm, check the trace.",
+    long_about = "Task grammars for robot programs (after Vijaykumar et al., 1987).\n\n\
+A task program (.task) names tasks (a goal, a control strategy, an invariant) and grammars that \
+compose them with sequence, alternation, parallel strings (a, b) and conditionals (σ <> β). \
+taskgram predicts every trace the program can produce, tells whether a given trace is one of \
+them, and lists the outcome points: each distinct way the program can end.",
+    after_help = "Examples:\n  \
+taskgram traces scenarios/paper-fig1/fig1.task\n  \
+taskgram traces scenarios/examples/search.task --max-len 8 --format json\n  \
+taskgram check scenarios/paper-fig1/fig1.task --trace \"C_P G_P C_Q ¬I_Q\"\n  \
+taskgram analyse scenarios/paper-fig1/fig1.task\n\n\
+Exit status: 0 ok / member; 1 not a member; 2 bad input (with file, line and column)."
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+    /// Colour diagnostics: auto (when stderr is a terminal), always, never.
+    #[arg(long, global = true, default_value = "auto", value_parser = ["auto", "always", "never"])]
+    color: String,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// List the predicted language: every trace the program can produce,
+    /// grouped by outcome, then its outcome points with a shortest example.
+    #[command(after_help = "Without --max-len a finite language is listed whole, and an infinite one up to 10 events.\n\
+The listing streams: memory does not grow with the number of traces printed.\n\n\
+Example:\n  taskgram traces scenarios/paper-fig1/fig1.task")]
+    Traces {
+        /// The .task file.
+        file: PathBuf,
+        /// List exactly the members of at most N events.
+        #[arg(long, value_name = "N")]
+        max_len: Option<usize>,
+        /// Stop after this many traces (the output then says it is truncated).
+        #[arg(long, value_name = "N", default_value_t = traces::DEFAULT_LIMIT)]
+        limit: usize,
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
+    },
+    /// Decide whether a trace is in the predicted language, without
+    /// enumerating it. A non-member gets the longest matching prefix, the
+    /// events allowed next and the event that broke it.
+    #[command(after_help = "Events are separated by spaces; negation may be written ¬, ! or `not `.\n\n\
+Examples:\n  taskgram check fig1.task --trace \"C_P G_P C_Q\"\n  taskgram check fig1.task --trace-file run.json\n\n\
+Exit status: 0 member, 1 not a member, 2 bad input.")]
+    Check {
+        /// The .task file.
+        file: PathBuf,
+        /// The trace, e.g. "C_P G_P C_Q ¬I_Q".
+        #[arg(long, conflicts_with = "trace_file", required_unless_present = "trace_file")]
+        trace: Option<String>,
+        /// A file holding the trace: events separated by whitespace, or JSON
+        /// with an `events` array (as `taskgram run --format json` prints).
+        #[arg(long, value_name = "FILE")]
+        trace_file: Option<PathBuf>,
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
+    },
+    /// Static analysis: warnings, whether the language is finite, and the
+    /// outcome points with a shortest example trace for each.
+    Analyse {
+        file: PathBuf,
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
+    },
+}
+
+fn main() -> ExitCode {
+    // Deeply nested programs are refused by the parser, but analysis of
+    // large generated grammars recurses; give it a generous stack.
+    let worker = std::thread::Builder::new()
+        .stack_size(256 << 20)
+        .spawn(real_main)
+        .map(|h| h.join());
+    match worker {
+        Ok(Ok(code)) => ExitCode::from(code as u8),
+        _ => ExitCode::from(70),
+    }
+}
+
+fn real_main() -> i32 {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let _ = e.print();
+            return if e.use_stderr() { exit::BAD_INPUT } else { exit::OK };
+        }
+    };
+    let color = match cli.color.as_str() {
+        "always" => true,
+        "never" => false,
+        _ => std::io::stderr().is_terminal(),
+    };
+    match run(cli.command, color) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("{e}");
+            exit::BAD_INPUT
+        }
+    }
+}
+
+fn run(command: Command, color: bool) -> Result<i32, InputError> {
+    let stdout = std::io::stdout();
+    let mut out = std::io::BufWriter::new(stdout.lock());
+    let mut err = std::io::stderr();
+    let io = |e: std::io::Error| InputError::Other(format!("writing output: {e}"));
+    let code = match command {
+        Command::Traces {
+            file,
+            max_len,
+            limit,
+            format,
+        } => {
+            let loaded = load_program(&file, color)?;
+            let _ = write!(err, "{}", loaded.warnings(color));
+            traces::run(&loaded, &traces::TracesConfig { max_len, limit, format }, &mut out, &mut err).map_err(io)?;
+            exit::OK
+        }
+        Command::Check {
+            file,
+            trace,
+            trace_file,
+            format,
+        } => {
+            let loaded = load_program(&file, color)?;
+            let _ = write!(err, "{}", loaded.warnings(color));
+            let trace = match (trace, trace_file) {
+                (Some(t), _) => taskgram_traces::split_events(&t),
+                (None, Some(path)) => {
+                    let text = taskgram::input::read(&path)?;
+                    check::parse_trace_text(&text)
+                        .map_err(|e| InputError::Other(format!("{}: {e}", path.display())))?
+                }
+                (None, None) => return Err(InputError::Other("give --trace or --trace-file".into())),
+            };
+            let member = check::run(&loaded, &check::CheckConfig { trace, format }, &mut out).map_err(io)?;
+            if member { exit::OK } else { exit::FAIL }
+        }
+        Command::Analyse { file, format } => {
+            let loaded = load_program(&file, color)?;
+            let _ = write!(err, "{}", loaded.warnings(color));
+            analyse::run(&loaded, format, &mut out).map_err(io)?;
+            exit::OK
+        }
+    };
+    out.flush().map_err(io)?;
+    Ok(code)
+}
