@@ -65,7 +65,12 @@ pub fn load_program_text(path: &Path, text: String, color: bool) -> Result<Loade
     }
 }
 
-pub fn program_error(path: &Path, source: &Source, diags: &[Diagnostic], color: bool) -> InputError {
+pub fn program_error(
+    path: &Path,
+    source: &Source,
+    diags: &[Diagnostic],
+    color: bool,
+) -> InputError {
     InputError::Program {
         path: path.to_path_buf(),
         rendered: render_all(diags, source, color),

@@ -36,9 +36,11 @@ struct Cli {
 enum Command {
     /// List the predicted language: every trace the program can produce,
     /// grouped by outcome, then its outcome points with a shortest example.
-    #[command(after_help = "Without --max-len a finite language is listed whole, and an infinite one up to 10 events.\n\
+    #[command(
+        after_help = "Without --max-len a finite language is listed whole, and an infinite one up to 10 events.\n\
 The listing streams: memory does not grow with the number of traces printed.\n\n\
-Example:\n  taskgram traces scenarios/paper-fig1/fig1.task")]
+Example:\n  taskgram traces scenarios/paper-fig1/fig1.task"
+    )]
     Traces {
         /// The .task file.
         file: PathBuf,
@@ -54,14 +56,20 @@ Example:\n  taskgram traces scenarios/paper-fig1/fig1.task")]
     /// Decide whether a trace is in the predicted language, without
     /// enumerating it. A non-member gets the longest matching prefix, the
     /// events allowed next and the event that broke it.
-    #[command(after_help = "Events are separated by spaces; negation may be written ¬, ! or `not `.\n\n\
+    #[command(
+        after_help = "Events are separated by spaces; negation may be written ¬, ! or `not `.\n\n\
 Examples:\n  taskgram check fig1.task --trace \"C_P G_P C_Q\"\n  taskgram check fig1.task --trace-file run.json\n\n\
-Exit status: 0 member, 1 not a member, 2 bad input.")]
+Exit status: 0 member, 1 not a member, 2 bad input."
+    )]
     Check {
         /// The .task file.
         file: PathBuf,
         /// The trace, e.g. "C_P G_P C_Q ¬I_Q".
-        #[arg(long, conflicts_with = "trace_file", required_unless_present = "trace_file")]
+        #[arg(
+            long,
+            conflicts_with = "trace_file",
+            required_unless_present = "trace_file"
+        )]
         trace: Option<String>,
         /// A file holding the trace: events separated by whitespace, or JSON
         /// with an `events` array (as `taskgram run --format json` prints).
@@ -97,7 +105,11 @@ fn real_main() -> i32 {
         Ok(c) => c,
         Err(e) => {
             let _ = e.print();
-            return if e.use_stderr() { exit::BAD_INPUT } else { exit::OK };
+            return if e.use_stderr() {
+                exit::BAD_INPUT
+            } else {
+                exit::OK
+            };
         }
     };
     let color = match cli.color.as_str() {
@@ -128,7 +140,17 @@ fn run(command: Command, color: bool) -> Result<i32, InputError> {
         } => {
             let loaded = load_program(&file, color)?;
             let _ = write!(err, "{}", loaded.warnings(color));
-            traces::run(&loaded, &traces::TracesConfig { max_len, limit, format }, &mut out, &mut err).map_err(io)?;
+            traces::run(
+                &loaded,
+                &traces::TracesConfig {
+                    max_len,
+                    limit,
+                    format,
+                },
+                &mut out,
+                &mut err,
+            )
+            .map_err(io)?;
             exit::OK
         }
         Command::Check {
@@ -146,9 +168,12 @@ fn run(command: Command, color: bool) -> Result<i32, InputError> {
                     check::parse_trace_text(&text)
                         .map_err(|e| InputError::Other(format!("{}: {e}", path.display())))?
                 }
-                (None, None) => return Err(InputError::Other("give --trace or --trace-file".into())),
+                (None, None) => {
+                    return Err(InputError::Other("give --trace or --trace-file".into()));
+                }
             };
-            let member = check::run(&loaded, &check::CheckConfig { trace, format }, &mut out).map_err(io)?;
+            let member =
+                check::run(&loaded, &check::CheckConfig { trace, format }, &mut out).map_err(io)?;
             if member { exit::OK } else { exit::FAIL }
         }
         Command::Analyse { file, format } => {

@@ -395,20 +395,23 @@ fn loops(program: &Program, lang: &Language, a: &Analyser<'_>, diags: &mut Vec<D
                 let min = cycle.iter().map(|(x, _)| *x).min().unwrap_or(0);
                 if reported.insert(min) {
                     let name = |x: u32| program.nonterminal(NtId(x)).name.clone();
-                let names: Vec<String> = cycle.iter().map(|(x, _)| name(*x)).collect();
-                let chain = format!("{} → {}", names.join(" → "), names[0]);
-                let next = |k: usize| names[(k + 1) % names.len()].clone();
-                let mut d = Diagnostic::error(
+                    let names: Vec<String> = cycle.iter().map(|(x, _)| name(*x)).collect();
+                    let chain = format!("{} → {}", names.join(" → "), names[0]);
+                    let next = |k: usize| names[(k + 1) % names.len()].clone();
+                    let mut d = Diagnostic::error(
                     "E0201",
                     cycle[0].1,
                     format!("derivation loop reaches no control strategy: {chain}"),
                 )
                 .with_label(format!("`{}` starts with `{}` here", names[0], next(0)))
                 .with_note("leftmost derivation would expand forever without starting a servo; the interpreter would hang without moving the robot");
-                for (k, (_, s)) in cycle.iter().enumerate().skip(1) {
-                    d = d.with_secondary(*s, format!("`{}` starts with `{}` here", names[k], next(k)));
-                }
-                diags.push(d);
+                    for (k, (_, s)) in cycle.iter().enumerate().skip(1) {
+                        d = d.with_secondary(
+                            *s,
+                            format!("`{}` starts with `{}` here", names[k], next(k)),
+                        );
+                    }
+                    diags.push(d);
                 }
             },
         );

@@ -18,7 +18,8 @@ pub struct CheckConfig {
 pub fn parse_trace_text(text: &str) -> Result<Vec<String>, String> {
     let trimmed = text.trim_start();
     if trimmed.starts_with('{') || trimmed.starts_with('[') {
-        let v: serde_json::Value = serde_json::from_str(text).map_err(|e| format!("invalid JSON trace: {e}"))?;
+        let v: serde_json::Value =
+            serde_json::from_str(text).map_err(|e| format!("invalid JSON trace: {e}"))?;
         let events = if v.is_array() { &v } else { &v["events"] };
         let arr = events
             .as_array()
@@ -42,14 +43,29 @@ pub fn parse_trace_text(text: &str) -> Result<Vec<String>, String> {
 /// Returns whether the trace is a member.
 pub fn run(loaded: &Loaded, cfg: &CheckConfig, out: &mut dyn Write) -> io::Result<bool> {
     let lang = &loaded.analysis.language;
-    let events: Vec<String> = cfg.trace.iter().map(|e| taskgram_traces::normalize_event(e)).collect();
+    let events: Vec<String> = cfg
+        .trace
+        .iter()
+        .map(|e| taskgram_traces::normalize_event(e))
+        .collect();
     let labels: Vec<_> = events.iter().map(|e| lang.label(e)).collect();
     let result = check(lang, &labels);
     match (&result, cfg.format) {
         (Membership::Member(outcomes), Format::Json) => {
-            writeln!(out, "{}", json!({"member": true, "outcome": outcomes[0].as_str()}))?;
+            writeln!(
+                out,
+                "{}",
+                json!({"member": true, "outcome": outcomes[0].as_str()})
+            )?;
         }
-        (Membership::NotMember { matched, expected, got }, Format::Json) => {
+        (
+            Membership::NotMember {
+                matched,
+                expected,
+                got,
+            },
+            Format::Json,
+        ) => {
             let expected: Vec<&str> = expected.iter().map(|l| lang.name(*l)).collect();
             let got = got.map(|i| events[i].clone());
             writeln!(
@@ -62,19 +78,40 @@ pub fn run(loaded: &Loaded, cfg: &CheckConfig, out: &mut dyn Write) -> io::Resul
             let ls: Vec<_> = labels.iter().flatten().copied().collect();
             let points: Vec<String> = outcomes
                 .iter()
-                .map(|o| format!("{o} (outcome point {})", OutcomePoint::of_trace(lang, &ls, *o).name(lang)))
+                .map(|o| {
+                    format!(
+                        "{o} (outcome point {})",
+                        OutcomePoint::of_trace(lang, &ls, *o).name(lang)
+                    )
+                })
                 .collect();
-            writeln!(out, "member: the trace is in the predicted language; outcome {}", points.join(" or "))?;
+            writeln!(
+                out,
+                "member: the trace is in the predicted language; outcome {}",
+                points.join(" or ")
+            )?;
         }
-        (Membership::NotMember { matched, expected, got }, Format::Text) => {
+        (
+            Membership::NotMember {
+                matched,
+                expected,
+                got,
+            },
+            Format::Text,
+        ) => {
             let expected: Vec<&str> = expected.iter().map(|l| lang.name(*l)).collect();
             writeln!(out, "not a member: the first {matched} events match")?;
             let shown = events.join(" ");
             writeln!(out, "  {shown}")?;
-            let offset: usize = events[..*matched].iter().map(|e| e.chars().count() + 1).sum();
+            let offset: usize = events[..*matched]
+                .iter()
+                .map(|e| e.chars().count() + 1)
+                .sum();
             let width = got.map(|i| events[i].chars().count()).unwrap_or(1).max(1);
             let what = match *got {
-                Some(i) if lang.label(&events[i]).is_none() => format!("`{}` is not an event of this program", events[i]),
+                Some(i) if lang.label(&events[i]).is_none() => {
+                    format!("`{}` is not an event of this program", events[i])
+                }
                 Some(i) => format!("`{}` is not allowed here", events[i]),
                 None => "the trace ends here, but it cannot end here".to_string(),
             };

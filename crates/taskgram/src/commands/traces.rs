@@ -4,7 +4,7 @@ use crate::Format;
 use crate::input::Loaded;
 use serde_json::json;
 use std::io::{self, Write};
-use taskgram_traces::{Enumerator, Label, Language, OutcomePoint, Outcome};
+use taskgram_traces::{Enumerator, Label, Language, Outcome, OutcomePoint};
 
 /// Length bound used for an infinite language when none is given.
 pub const DEFAULT_INFINITE_MAX_LEN: usize = 10;
@@ -32,13 +32,20 @@ fn words(lang: &Language, w: &[Label]) -> Vec<String> {
 }
 
 /// Write the listing to `out` (streamed) and notices to `err`.
-pub fn run(loaded: &Loaded, cfg: &TracesConfig, out: &mut dyn Write, err: &mut dyn Write) -> io::Result<Summary> {
+pub fn run(
+    loaded: &Loaded,
+    cfg: &TracesConfig,
+    out: &mut dyn Write,
+    err: &mut dyn Write,
+) -> io::Result<Summary> {
     let a = &loaded.analysis;
     let lang = &a.language;
     let finite = a.facts.finite;
-    let bound = cfg
-        .max_len
-        .unwrap_or(if finite { usize::MAX } else { DEFAULT_INFINITE_MAX_LEN });
+    let bound = cfg.max_len.unwrap_or(if finite {
+        usize::MAX
+    } else {
+        DEFAULT_INFINITE_MAX_LEN
+    });
     let summary = match cfg.format {
         Format::Json => {
             write!(
@@ -101,7 +108,11 @@ pub fn run(loaded: &Loaded, cfg: &TracesConfig, out: &mut dyn Write, err: &mut d
                         writeln!(out, "\n{outcome}:")?;
                         first = false;
                     }
-                    let text = if w.is_empty() { "ε".to_string() } else { words(lang, &w).join(" ") };
+                    let text = if w.is_empty() {
+                        "ε".to_string()
+                    } else {
+                        words(lang, &w).join(" ")
+                    };
                     writeln!(out, "  {text}")?;
                     count += 1;
                     longest = longest.max(w.len());
@@ -117,7 +128,11 @@ pub fn run(loaded: &Loaded, cfg: &TracesConfig, out: &mut dyn Write, err: &mut d
             if !truncated {
                 writeln!(out, "{count} traces: the complete language")?;
             } else if limit_hit {
-                writeln!(out, "{count} traces listed: truncated at the limit of {} (raise it with --limit)", cfg.limit)?;
+                writeln!(
+                    out,
+                    "{count} traces listed: truncated at the limit of {} (raise it with --limit)",
+                    cfg.limit
+                )?;
             } else {
                 writeln!(
                     out,
@@ -134,7 +149,11 @@ pub fn run(loaded: &Loaded, cfg: &TracesConfig, out: &mut dyn Write, err: &mut d
         }
     };
     if summary.limit_hit {
-        writeln!(err, "note: truncated: stopped after {} traces (--limit)", cfg.limit)?;
+        writeln!(
+            err,
+            "note: truncated: stopped after {} traces (--limit)",
+            cfg.limit
+        )?;
     }
     Ok(summary)
 }
@@ -145,7 +164,12 @@ pub const POINT_SEARCH_NODES: usize = 200_000;
 
 pub fn point_examples(loaded: &Loaded) -> Vec<(OutcomePoint, Option<Vec<Label>>)> {
     let a = &loaded.analysis;
-    taskgram_traces::points::shortest_examples(&a.language, &a.points, POINT_SEARCH_LEN, POINT_SEARCH_NODES)
+    taskgram_traces::points::shortest_examples(
+        &a.language,
+        &a.points,
+        POINT_SEARCH_LEN,
+        POINT_SEARCH_NODES,
+    )
 }
 
 fn write_points(loaded: &Loaded, out: &mut dyn Write) -> io::Result<()> {
@@ -156,7 +180,11 @@ fn write_points(loaded: &Loaded, out: &mut dyn Write) -> io::Result<()> {
         "\noutcome points ({}): each way the program can end, with a shortest example",
         examples.len()
     )?;
-    let width = examples.iter().map(|(p, _)| p.name(lang).chars().count()).max().unwrap_or(0);
+    let width = examples
+        .iter()
+        .map(|(p, _)| p.name(lang).chars().count())
+        .max()
+        .unwrap_or(0);
     for (p, ex) in &examples {
         let name = p.name(lang);
         let pad = " ".repeat(width - name.chars().count());
