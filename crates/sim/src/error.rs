@@ -1,0 +1,123 @@
+//! The one error type of this crate.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong when building or querying a [`crate::Sim`].
+///
+/// Loading errors name the file (`path`) and the URDF element they are about, so a user
+/// holding a vendor's URDF can find the offending line.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum SimError {
+    /// The URDF file could not be read at all.
+    #[error("cannot read URDF file {}: {source}", path.display())]
+    UrdfRead {
+        /// The URDF file, as resolved.
+        path: PathBuf,
+        /// What the operating system said.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The URDF file is not well-formed XML or not a valid URDF robot.
+    #[error("malformed URDF {}: {message}", path.display())]
+    UrdfParse {
+        /// The URDF file.
+        path: PathBuf,
+        /// The parser's message.
+        message: String,
+    },
+    /// A `<mesh filename=...>` of a link's `<collision>` names a file that does not exist.
+    #[error(
+        "{}: link `{link_name}`: mesh `{uri}` not found at {} (searched: {searched})",
+        path.display(),
+        mesh_path.display()
+    )]
+    MeshNotFound {
+        /// The URDF file.
+        path: PathBuf,
+        /// The link whose collision element references the mesh.
+        link_name: String,
+        /// The `filename` attribute as written in the URDF.
+        uri: String,
+        /// The first place the mesh was looked for.
+        mesh_path: PathBuf,
+        /// Every directory the `package://` lookup tried, `:`-separated.
+        searched: String,
+    },
+    /// A mesh file exists but could not be turned into a convex collider.
+    #[error("{}: link `{link_name}`: cannot load mesh {}: {message}", path.display(), mesh_path.display())]
+    MeshLoad {
+        /// The URDF file.
+        path: PathBuf,
+        /// The link whose collision element references the mesh.
+        link_name: String,
+        /// The mesh file.
+        mesh_path: PathBuf,
+        /// Why it failed (unsupported format, empty or degenerate mesh, ...).
+        message: String,
+    },
+    /// A link named in the robot spec (tool, sensor) does not exist in the URDF.
+    #[error("{}: no link named `{link_name}` (needed as the {role} link)", path.display())]
+    UnknownLink {
+        /// The URDF file.
+        path: PathBuf,
+        /// The name that was asked for.
+        link_name: String,
+        /// What the link was wanted for: `tool` or `sensor`.
+        role: &'static str,
+    },
+    /// A joint name (in the initial configuration, or a command) is not a movable joint of the robot.
+    #[error("{}: no movable joint named `{joint_name}`", path.display())]
+    UnknownJoint {
+        /// The URDF file.
+        path: PathBuf,
+        /// The name that was asked for.
+        joint_name: String,
+    },
+    /// The F/T sensor link is not on the chain from the base to the tool link.
+    #[error(
+        "{}: sensor link `{sensor_link}` is not between the base and the tool link `{tool_link}`",
+        path.display()
+    )]
+    SensorNotOnToolChain {
+        /// The URDF file.
+        path: PathBuf,
+        /// The sensor link of the spec.
+        sensor_link: String,
+        /// The tool link of the spec.
+        tool_link: String,
+    },
+    /// A list of joint values has the wrong length.
+    #[error("expected {expected} joint values ({what}), got {given}")]
+    JointCount {
+        /// What the values were for.
+        what: &'static str,
+        /// How many joints there are.
+        expected: usize,
+        /// How many values were given.
+        given: usize,
+    },
+    /// No object of that name is in the world.
+    #[error("no object named `{object}` in the world")]
+    UnknownObject {
+        /// The name that was asked for.
+        object: String,
+    },
+    /// An object of that name is already in the world.
+    #[error("an object named `{object}` is already in the world")]
+    DuplicateObject {
+        /// The name of the new object.
+        object: String,
+    },
+    /// A number in the spec is out of range (non-positive size, mass, step, ...).
+    #[error("invalid {field}: {message}")]
+    InvalidSpec {
+        /// Which field, e.g. `objects[table].shape.size`.
+        field: String,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// A gripper command was given to a robot without a gripper.
+    #[error("the robot has no gripper (no prismatic joint beyond the F/T sensor)")]
+    NoGripper,
+}

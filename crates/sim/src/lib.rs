@@ -1,0 +1,95 @@
+//! A simulated robot arm for taskgram: a URDF robot in a rapier3d world of named surfaces,
+//! with joint servos, a wrist force/torque sensor, kinematics and geometry queries.
+//!
+//! This crate is the plant the executor acts on. It knows nothing about grammars; the only
+//! files it reads are the URDF and the meshes the URDF references.
+//!
+//! # Example
+//!
+//! ```no_run
+//! use taskgram_sim::{nalgebra::Vector3, Sim, WorldSpec};
+//!
+//! let spec = WorldSpec::ur5e_probe_over_table(); // probe 15 cm above a table at z = 0
+//! let mut sim = Sim::new(&spec, std::path::Path::new("."))?;
+//! sim.command_tool_twist(Vector3::new(0.0, 0.0, -0.05), Vector3::zeros()); // down, 5 cm/s
+//! while sim.wrench().force_world_n.z < 10.0 && sim.time_secs() < 5.0 {
+//!     sim.step();
+//! }
+//! sim.hold();
+//! println!("touching {:?} at {}", sim.contacts(), sim.tool_pose().translation);
+//! # Ok::<(), taskgram_sim::SimError>(())
+//! ```
+//!
+//! # Conventions
+//!
+//! - Public math is nalgebra `f64` (re-exported as [`nalgebra`]); rapier runs in `f32` inside.
+//!   SI units, radians, z up, right-handed; poses are `world_from_x`.
+//! - Joint vectors (positions, velocities, commands, Jacobian columns) follow
+//!   [`Sim::joint_names`]: the URDF's revolute, continuous and prismatic joints in file order.
+//! - [`Wrench`] is what the environment exerts on the tool side of the sensor: pressing down on
+//!   a table reads `+z` in the world frame. It is computed from the contact impulses rapier
+//!   applied, during the last step, to every collider on the links at and beyond
+//!   [`RobotSpec::sensor_link`], divided by the step, plus any [`Sim::apply_tool_force`]. Torques
+//!   are about the sensor origin. The tool's own weight is not in it (an ideally compensated
+//!   sensor).
+//!
+//! # Robot model
+//!
+//! The URDF becomes a rapier multibody (reduced coordinates) with a fixed root, loaded by
+//! `rapier3d-urdf`. Contacts between links joined by a joint are off; other self-contacts are
+//! on. Meshes (`package://`, `file://`, relative or absolute; STL, COLLADA, OBJ) become convex
+//! hulls. `package://NAME/...` is looked up in [`RobotSpec::package_paths`], then
+//! `ROS_PACKAGE_PATH`, then the URDF file's ancestor directories, as `DIR/NAME`,
+//! `DIR/share/NAME`, or `DIR` itself when it is named `NAME`. URDF links without geometry or mass
+//! (`tool0`, `ft_sensor`) are merged into a neighbour by the converter; their frames are still
+//! available for the tool and sensor links.
+//!
+//! # Control and solver settings, and why
+//!
+//! - Every joint has a position servo (rapier's implicit multibody motor,
+//!   acceleration-based): natural frequency [`SERVO_FREQUENCY_HZ`] and damping ratio
+//!   [`SERVO_DAMPING_RATIO`], effort limited by the URDF's `limit effort` (see
+//!   [`Sim::set_joint_max_effort`]), with [`JOINT_ARMATURE`] of reflected rotor inertia.
+//!   Implicit motors are unconditionally stable, so the servos can be stiff at 1 ms.
+//! - Commands are velocities. Each step the servo target advances by `q̇·dt`, and the target may
+//!   lead the joint by at most [`MAX_SERVO_LEAD`]: a blocked joint saturates at its effort limit
+//!   instead of winding up. Tool twists go through damped least squares
+//!   ([`kinematics::damped_least_squares`]) with a pose loop of gain [`CARTESIAN_GAIN_PER_S`]
+//!   around them; the loop's error is capped ([`MAX_CARTESIAN_ERROR`]) for the same reason.
+//! - Gravity compensation is on by default ([`Sim::set_gravity_compensation`]): the links
+//!   do not feel their weight, as if the controller fed the exact gravity torque forward. Objects
+//!   and payloads do feel gravity.
+//! - The solver runs [`DEFAULT_SOLVER_ITERATIONS`] substeps per 1 ms step (rapier's default is
+//!   4): a stiffly servoed arm pressed on a fixed table then reads a steady force. Contact
+//!   softness is rapier's default. Sleeping is off for every robot link and movable object.
+//! - Friction: a contact uses the smaller coefficient of its two bodies; links and objects
+//!   default to [`DEFAULT_FRICTION`].
+//!
+//! # Determinism
+//!
+//! rapier runs single-threaded (no `parallel` feature), the step is fixed, sensor noise comes
+//! from a seeded generator of this crate, and no map iteration order reaches the physics: the
+//! same spec and the same command sequence give bit-identical states on the same build and
+//! machine. (Across CPUs, rapier's `enhanced-determinism` feature would be needed.)
+
+mod convert;
+mod error;
+mod geometry;
+pub mod kinematics;
+mod sensing;
+mod sim;
+mod spec;
+mod urdf;
+
+pub use error::SimError;
+pub use geometry::{BodyGeometry, BodyKind, ShapeGeometry, ShapeKind};
+pub use nalgebra;
+pub use sensing::{FingerContact, ToolContact, Wrench};
+pub use sim::{
+    CARTESIAN_GAIN_PER_S, DEFAULT_MAX_VELOCITY, JOINT_ARMATURE, LIMIT_MARGIN, MAX_CARTESIAN_ERROR,
+    MAX_SERVO_LEAD, SERVO_DAMPING_RATIO, SERVO_FREQUENCY_HZ, Sim,
+};
+pub use spec::{
+    DEFAULT_FRICTION, DEFAULT_SOLVER_ITERATIONS, InitialJoints, ObjectSpec, RobotSpec, SensorSpec,
+    ShapeSpec, UR5E_HOME_JOINTS, WorldSpec, bundled_robots_dir,
+};

@@ -1,0 +1,305 @@
+//! Loading a URDF into rapier: path and `package://` resolution, mesh checks, link frames.
+//!
+//! `rapier3d-urdf` does the conversion to bodies and multibody joints; this module adds what a
+//! user with a vendor's file needs: mesh URIs resolved through a package search path, a clear
+//! error for every missing or unloadable mesh, and the frame of every URDF link, including the
+//! empty frame-only links (`tool0`, `ft_sensor`) that the converter merges into their neighbours.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
+
+use nalgebra::Isometry3;
+use rapier3d::geometry::MeshConverter;
+use rapier3d::math::Vector;
+use rapier3d_urdf::urdf_rs::{self, Geometry, JointType, Robot};
+
+use crate::convert::iso_from_xyz_rpy;
+use crate::error::SimError;
+
+/// A parsed URDF whose mesh filenames have been replaced by existing absolute paths.
+pub(crate) struct ResolvedUrdf {
+    pub path: PathBuf,
+    pub robot: Robot,
+}
+
+/// Resolves `urdf` against `base_dir`, reads it, parses it and resolves every collision mesh.
+pub(crate) fn load(
+    urdf: &Path,
+    base_dir: &Path,
+    package_paths: &[PathBuf],
+) -> Result<ResolvedUrdf, SimError> {
+    let path = if urdf.is_absolute() {
+        urdf.to_path_buf()
+    } else {
+        base_dir.join(urdf)
+    };
+    let text = std::fs::read_to_string(&path).map_err(|source| SimError::UrdfRead {
+        path: path.clone(),
+        source,
+    })?;
+    let mut robot = urdf_rs::read_from_string(&text).map_err(|e| SimError::UrdfParse {
+        path: path.clone(),
+        message: e.to_string(),
+    })?;
+    check_tree(&path, &robot)?;
+
+    let search = search_path(&path, base_dir, package_paths);
+    let urdf_dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
+    for link in &mut robot.links {
+        for collision in &mut link.collision {
+            if let Geometry::Mesh { filename, scale } = &mut collision.geometry {
+                let mesh_path = resolve_mesh(&path, &link.name, filename, &urdf_dir, &search)?;
+                let scale = scale.map_or([1.0; 3], |s| s.0);
+                check_mesh(&path, &link.name, &mesh_path, scale)?;
+                *filename = mesh_path.to_string_lossy().into_owned();
+            }
+        }
+    }
+    Ok(ResolvedUrdf { path, robot })
+}
+
+/// urdf-rs accepts joints naming links that do not exist; the converter would then panic.
+fn check_tree(path: &Path, robot: &Robot) -> Result<(), SimError> {
+    let names: BTreeSet<&str> = robot.links.iter().map(|l| l.name.as_str()).collect();
+    for joint in &robot.joints {
+        for link in [&joint.parent.link, &joint.child.link] {
+            if !names.contains(link.as_str()) {
+                return Err(SimError::UrdfParse {
+                    path: path.to_path_buf(),
+                    message: format!("joint `{}` refers to unknown link `{link}`", joint.name),
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The `package://` search path, most specific first: the spec's directories, then
+/// `ROS_PACKAGE_PATH`, then the URDF file's ancestors (a URDF at `pkg/urdf/x.urdf` that refers to
+/// `package://pkg/meshes/...` works without any configuration).
+fn search_path(urdf_path: &Path, base_dir: &Path, package_paths: &[PathBuf]) -> Vec<PathBuf> {
+    let mut dirs: Vec<PathBuf> = package_paths
+        .iter()
+        .map(|p| {
+            if p.is_absolute() {
+                p.clone()
+            } else {
+                base_dir.join(p)
+            }
+        })
+        .collect();
+    if let Some(env) = std::env::var_os("ROS_PACKAGE_PATH") {
+        dirs.extend(std::env::split_paths(&env).filter(|p| !p.as_os_str().is_empty()));
+    }
+    dirs.extend(urdf_path.ancestors().skip(1).map(Path::to_path_buf));
+    dirs
+}
+
+fn resolve_mesh(
+    urdf_path: &Path,
+    link_name: &str,
+    uri: &str,
+    urdf_dir: &Path,
+    search: &[PathBuf],
+) -> Result<PathBuf, SimError> {
+    let not_found = |mesh_path: PathBuf, searched: String| SimError::MeshNotFound {
+        path: urdf_path.to_path_buf(),
+        link_name: link_name.to_string(),
+        uri: uri.to_string(),
+        mesh_path,
+        searched,
+    };
+    if let Some(rest) = uri.strip_prefix("package://") {
+        let (package, relative) = rest.split_once('/').unwrap_or((rest, ""));
+        let mut candidates = Vec::new();
+        for dir in search {
+            // ROS 1 lays packages out as `<dir>/<package>`, ROS 2 installs as
+            // `<prefix>/share/<package>`, and a search entry may be the package itself.
+            candidates.push(dir.join(package).join(relative));
+            candidates.push(dir.join("share").join(package).join(relative));
+            if dir.file_name().is_some_and(|n| n == package) {
+                candidates.push(dir.join(relative));
+            }
+        }
+        if let Some(found) = candidates.iter().find(|c| c.is_file()) {
+            return Ok(found.clone());
+        }
+        let searched = search
+            .iter()
+            .map(|d| d.display().to_string())
+            .collect::<Vec<_>>()
+            .join(":");
+        let first = candidates
+            .into_iter()
+            .next()
+            .unwrap_or_else(|| PathBuf::from(relative));
+        return Err(not_found(first, searched));
+    }
+    let plain = uri.strip_prefix("file://").unwrap_or(uri);
+    let candidate = if Path::new(plain).is_absolute() {
+        PathBuf::from(plain)
+    } else {
+        urdf_dir.join(plain)
+    };
+    if candidate.is_file() {
+        Ok(candidate)
+    } else {
+        Err(not_found(candidate, urdf_dir.display().to_string()))
+    }
+}
+
+/// The converter used for every mesh: a convex hull is what the contact solver handles well,
+/// and vendors' collision meshes are (nearly) convex per link part.
+pub(crate) const MESH_CONVERTER: MeshConverter = MeshConverter::ConvexHull;
+
+#[allow(clippy::cast_possible_truncation)]
+fn check_mesh(
+    urdf_path: &Path,
+    link_name: &str,
+    mesh_path: &Path,
+    scale: [f64; 3],
+) -> Result<(), SimError> {
+    let fail = |message: String| SimError::MeshLoad {
+        path: urdf_path.to_path_buf(),
+        link_name: link_name.to_string(),
+        mesh_path: mesh_path.to_path_buf(),
+        message,
+    };
+    let scale = Vector::new(scale[0] as f32, scale[1] as f32, scale[2] as f32);
+    let shapes = rapier3d_meshloader::load_from_path(mesh_path, &MESH_CONVERTER, scale)
+        .map_err(|e| fail(e.to_string()))?;
+    if shapes.is_empty() {
+        return Err(fail("the file holds no mesh".into()));
+    }
+    for shape in shapes {
+        shape.map_err(|e| fail(e.to_string()))?;
+    }
+    Ok(())
+}
+
+/// The pose of every URDF link in the root frame with all joints at zero.
+///
+/// Used to place the links the converter removed (frame-only links) relative to a body that
+/// is rigidly attached to them.
+pub(crate) fn zero_config_frames(robot: &Robot) -> BTreeMap<String, Isometry3<f64>> {
+    let mut frames = BTreeMap::new();
+    let children: BTreeSet<&str> = robot.joints.iter().map(|j| j.child.link.as_str()).collect();
+    let mut stack: Vec<(String, Isometry3<f64>)> = robot
+        .links
+        .iter()
+        .filter(|l| !children.contains(l.name.as_str()))
+        .map(|l| (l.name.clone(), Isometry3::identity()))
+        .collect();
+    while let Some((name, pose)) = stack.pop() {
+        for joint in robot.joints.iter().filter(|j| j.parent.link == name) {
+            if !frames.contains_key(&joint.child.link) {
+                let origin = iso_from_xyz_rpy(joint.origin.xyz.0, joint.origin.rpy.0);
+                stack.push((joint.child.link.clone(), pose * origin));
+            }
+        }
+        frames.insert(name, pose);
+    }
+    frames
+}
+
+/// Groups of links welded together by fixed joints, as a map from link to group id.
+pub(crate) fn fixed_clusters(robot: &Robot) -> BTreeMap<String, usize> {
+    let index: BTreeMap<&str, usize> = robot
+        .links
+        .iter()
+        .enumerate()
+        .map(|(i, l)| (l.name.as_str(), i))
+        .collect();
+    let mut parent: Vec<usize> = (0..robot.links.len()).collect();
+    fn find(parent: &mut [usize], mut i: usize) -> usize {
+        while parent[i] != i {
+            parent[i] = parent[parent[i]];
+            i = parent[i];
+        }
+        i
+    }
+    for joint in robot
+        .joints
+        .iter()
+        .filter(|j| j.joint_type == JointType::Fixed)
+    {
+        let a = find(&mut parent, index[joint.parent.link.as_str()]);
+        let b = find(&mut parent, index[joint.child.link.as_str()]);
+        parent[a] = b;
+    }
+    robot
+        .links
+        .iter()
+        .enumerate()
+        .map(|(i, l)| (l.name.clone(), find(&mut parent, i)))
+        .collect()
+}
+
+/// The links from a root to `link`, root first.
+pub(crate) fn chain_to(robot: &Robot, link: &str) -> Vec<String> {
+    let mut chain = vec![link.to_string()];
+    let mut current = link.to_string();
+    while let Some(joint) = robot.joints.iter().find(|j| j.child.link == current) {
+        current = joint.parent.link.clone();
+        chain.push(current.clone());
+    }
+    chain.reverse();
+    chain
+}
+
+/// `link` and every link below it.
+pub(crate) fn subtree(robot: &Robot, link: &str) -> BTreeSet<String> {
+    let mut out = BTreeSet::new();
+    let mut stack = vec![link.to_string()];
+    while let Some(name) = stack.pop() {
+        for joint in robot.joints.iter().filter(|j| j.parent.link == name) {
+            stack.push(joint.child.link.clone());
+        }
+        out.insert(name);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tmp_dir(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("taskgram-sim-{name}-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("temp dir");
+        dir
+    }
+
+    #[test]
+    fn package_uri_resolves_through_the_search_path() {
+        let root = tmp_dir("pkg");
+        let mesh_dir = root.join("my_robot_description/meshes");
+        std::fs::create_dir_all(&mesh_dir).expect("mesh dir");
+        std::fs::write(mesh_dir.join("link.stl"), b"solid x\nendsolid x\n").expect("write");
+        let found = resolve_mesh(
+            Path::new("r.urdf"),
+            "link",
+            "package://my_robot_description/meshes/link.stl",
+            Path::new("/nonexistent"),
+            std::slice::from_ref(&root),
+        )
+        .expect("found");
+        assert_eq!(found, mesh_dir.join("link.stl"));
+    }
+
+    #[test]
+    fn missing_package_lists_the_search_path() {
+        let err = resolve_mesh(
+            Path::new("r.urdf"),
+            "wrist",
+            "package://nowhere/meshes/w.dae",
+            Path::new("/nonexistent"),
+            &[PathBuf::from("/some/dir")],
+        )
+        .unwrap_err();
+        let text = err.to_string();
+        assert!(text.contains("package://nowhere/meshes/w.dae"), "{text}");
+        assert!(text.contains("/some/dir"), "{text}");
+        assert!(text.contains("wrist"), "{text}");
+    }
+}

@@ -1,0 +1,221 @@
+//! The issue's acceptance tests, run against the real simulator with the bundled UR5e.
+
+use std::path::Path;
+
+use taskgram_sim::nalgebra::Vector3;
+use taskgram_sim::{ObjectSpec, Sim, WorldSpec};
+
+fn sim(spec: &WorldSpec) -> Sim {
+    Sim::new(spec, Path::new(".")).expect("the bundled world loads")
+}
+
+fn run(sim: &mut Sim, steps: usize) {
+    for _ in 0..steps {
+        sim.step();
+    }
+}
+
+fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn arm_holds_its_configuration_under_gravity_with_its_motors() {
+    let mut sim = sim(&WorldSpec::ur5e_probe_over_table());
+    // No feed-forward: the servos alone carry the arm's weight.
+    sim.set_gravity_compensation(false);
+    let q0 = sim.joint_positions();
+    let tool0 = sim.tool_pose().translation.vector;
+    sim.hold();
+    run(&mut sim, 2000);
+    let drift_rad = max_abs_diff(&q0, &sim.joint_positions());
+    let drift_m = (sim.tool_pose().translation.vector - tool0).norm();
+    let speed = sim
+        .joint_velocities()
+        .iter()
+        .fold(0.0f64, |m, v| m.max(v.abs()));
+    println!(
+        "after 2 s: joint drift {drift_rad:.2e} rad, tool drift {drift_m:.2e} m, max joint speed {speed:.2e}"
+    );
+    assert!(drift_rad < 2e-3, "joints drifted {drift_rad} rad");
+    assert!(drift_m < 1e-3, "tool drifted {drift_m} m");
+    assert!(speed < 1e-3, "still moving at {speed} rad/s");
+}
+
+#[test]
+fn cartesian_velocity_moves_the_tool_along_the_commanded_direction() {
+    let mut sim = sim(&WorldSpec::ur5e_probe_over_table());
+    let start = sim.tool_pose();
+    let v = Vector3::new(0.04, -0.03, -0.05);
+    sim.command_tool_twist(v, Vector3::zeros());
+    run(&mut sim, 1500);
+    let moved = sim.tool_pose().translation.vector - start.translation.vector;
+    let expected = v * sim.time_secs();
+    let error = (moved - expected).norm() / expected.norm();
+    let angle_deg = moved.angle(&v).to_degrees();
+    let rotation_deg = sim
+        .tool_pose()
+        .rotation
+        .angle_to(&start.rotation)
+        .to_degrees();
+    let (measured_v, _) = sim.tool_twist();
+    println!(
+        "moved {:?} expected {:?}: error {:.2}%, direction off by {angle_deg:.3} deg, \
+         orientation drift {rotation_deg:.4} deg, final speed {:?}",
+        moved.as_slice(),
+        expected.as_slice(),
+        100.0 * error,
+        measured_v.as_slice()
+    );
+    assert!(error < 0.03, "displacement off by {:.1}%", 100.0 * error);
+    assert!(angle_deg < 1.0);
+    assert!(rotation_deg < 0.5);
+    assert!(
+        (measured_v - v).norm() / v.norm() < 0.03,
+        "tool twist {measured_v:?}"
+    );
+}
+
+#[test]
+fn pressing_with_a_known_joint_effort_reads_back_the_matching_normal_force() {
+    let mut spec = WorldSpec::ur5e_probe_over_table();
+    // Frictionless, so the contact force is purely normal and statics pins it down exactly.
+    spec.objects[0].friction = Some(0.0);
+    let mut sim = sim(&spec);
+    // Bring the probe, still vertical, to 5 mm above the table.
+    sim.command_tool_twist(Vector3::new(0.0, 0.0, -0.1), Vector3::zeros());
+    while sim.tool_pose().translation.z > 0.005 {
+        sim.step();
+    }
+    sim.hold();
+    run(&mut sim, 200);
+    let names = sim.joint_names();
+    let elbow = names
+        .iter()
+        .position(|n| n == "elbow_joint")
+        .expect("elbow");
+    let effort_nm = 8.0;
+    sim.set_joint_max_effort(elbow, effort_nm)
+        .expect("valid joint");
+    let jz = sim.tool_jacobian()[(2, elbow)];
+    // Press with the elbow alone, its servo saturated at the effort limit; the others hold.
+    let mut qd = vec![0.0; names.len()];
+    qd[elbow] = -0.05 * jz.signum();
+    sim.command_joint_velocities(&qd).expect("right length");
+    run(&mut sim, 1500);
+    assert!(!sim.contacts().is_empty(), "the probe reached the table");
+    let mut forces = Vec::new();
+    for _ in 0..500 {
+        sim.step();
+        forces.push(sim.wrench().force_world_n);
+    }
+    let mean = forces.iter().sum::<Vector3<f64>>() / forces.len() as f64;
+    let spread = forces
+        .iter()
+        .map(|f| (f.z - mean.z).abs())
+        .fold(0.0, f64::max);
+    // Statics: the elbow's torque balances the contact force through its Jacobian column.
+    let expected_n = effort_nm / sim.tool_jacobian()[(2, elbow)].abs();
+    let contact = &sim.contacts()[0];
+    println!(
+        "elbow effort {effort_nm} N·m, lever {:.4} m: expected {expected_n:.2} N, read {:?} N \
+         (spread {spread:.3} N), contact {} {:.2} N",
+        sim.tool_jacobian()[(2, elbow)].abs(),
+        mean.as_slice(),
+        contact.object,
+        contact.normal_force_n
+    );
+    assert_eq!(contact.object, "table");
+    assert!(
+        (mean.z - expected_n).abs() / expected_n < 0.10,
+        "read {} N, expected {expected_n} N",
+        mean.z
+    );
+    assert!(
+        mean.xy().norm() < 0.05 * expected_n,
+        "tangential force {:?}",
+        mean.xy()
+    );
+    assert!(
+        spread < 0.05 * expected_n,
+        "reading not settled: spread {spread} N"
+    );
+    assert!((contact.normal_force_n - mean.z).abs() < 0.02 * expected_n);
+}
+
+#[test]
+fn path_check_is_blocked_by_a_box_between_tool_and_table() {
+    let mut sim = sim(&WorldSpec::ur5e_probe_over_table());
+    assert!(sim.path_clear("table").expect("table exists"));
+    let tool = sim.tool_pose().translation.vector;
+    let mut blocker = ObjectSpec::fixed_box("box", [0.08, 0.08, 0.02], [tool.x, tool.y, 0.06]);
+    sim.add_object(&blocker).expect("new object");
+    assert!(
+        !sim.path_clear("table").expect("table exists"),
+        "the box is in the way"
+    );
+    assert!(
+        sim.path_clear("box").expect("box exists"),
+        "nothing between tool and box"
+    );
+    // Beside the path it does not matter.
+    blocker.position = [tool.x + 0.2, tool.y, 0.06];
+    sim.move_object("box", blocker.position, [0.0; 3])
+        .expect("box exists");
+    assert!(sim.path_clear("table").expect("table exists"));
+    sim.remove_object("box").expect("box exists");
+    assert!(sim.path_clear("table").expect("table exists"));
+    assert!(sim.path_clear("nothing").is_err());
+    let d = sim.distance_to("table").expect("table exists");
+    println!("tool to table: {d:.4} m");
+    assert!(
+        (d - tool.z).abs() < 1e-3,
+        "distance {d} vs tool height {}",
+        tool.z
+    );
+}
+
+#[test]
+fn same_commands_give_bit_identical_states() {
+    let run_once = || {
+        let mut sim = sim(&WorldSpec::ur5e_probe_over_table());
+        let mut trace = Vec::new();
+        for step in 0..2000u32 {
+            match step {
+                0 => sim.command_tool_twist(Vector3::new(0.0, 0.0, -0.1), Vector3::zeros()),
+                1500 => sim.command_tool_twist(
+                    Vector3::new(0.05, 0.0, -0.01),
+                    Vector3::new(0.0, 0.0, 0.2),
+                ),
+                1800 => sim.hold(),
+                _ => {}
+            }
+            if step % 97 == 0 {
+                sim.apply_tool_force(Vector3::new(1.0, -2.0, 0.5));
+            }
+            sim.step();
+            let w = sim.wrench();
+            trace.push((
+                sim.joint_positions(),
+                sim.joint_velocities(),
+                w.force_world_n,
+                w.torque_world_nm,
+            ));
+        }
+        assert!(
+            !sim.contacts().is_empty(),
+            "the run includes contact with the table"
+        );
+        (trace, sim.body_poses())
+    };
+    let (a, poses_a) = run_once();
+    let (b, poses_b) = run_once();
+    assert_eq!(a.len(), 2000);
+    for (i, (x, y)) in a.iter().zip(&b).enumerate() {
+        assert!(x == y, "states differ at step {i}");
+    }
+    assert_eq!(poses_a, poses_b);
+}
