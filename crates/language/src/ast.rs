@@ -164,6 +164,9 @@ pub struct GrammarDecl {
     pub start: Option<Name>,
     pub productions: Vec<Production>,
     pub span: Span,
+    /// Some production did not parse: references into this grammar may
+    /// fail only because of that, so the resolver does not report them.
+    pub recovered: bool,
 }
 
 #[derive(Debug, Clone, PartialEq)]

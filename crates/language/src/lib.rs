@@ -32,7 +32,13 @@ pub fn compile(text: &str) -> Result<(Program, Vec<Diagnostic>), Vec<Diagnostic>
 /// more errors in the same run.
 pub fn compile_partial(text: &str) -> (Option<Program>, Vec<Diagnostic>) {
     let (file, mut diags) = parser::parse(text);
+    let syntax_errors = !diags.is_empty();
     let (program, more) = resolve::resolve(&file);
-    diags.extend(more);
+    // After a syntax error whole items may be missing; "no main" would only
+    // repeat it.
+    diags.extend(
+        more.into_iter()
+            .filter(|d| !(syntax_errors && d.code == "E0131")),
+    );
     (program, diags)
 }

@@ -20,7 +20,13 @@ pub fn parse(text: &str) -> (File, Vec<Diagnostic>) {
         depth: 0,
     };
     let file = p.file();
-    (file, p.diags)
+    let mut diags = p.diags;
+    // Past a nesting error the parser skipped the rest of the input; what it
+    // said after that ("not closed") would only repeat it.
+    if let Some(i) = diags.iter().position(|d| d.code == "E0002") {
+        diags.truncate(i + 1);
+    }
+    (file, diags)
 }
 
 struct Parser {
@@ -251,10 +257,15 @@ impl Parser {
             match self.field() {
                 Ok(f) => {
                     fields.push(f);
-                    if !matches!(
-                        self.peek(),
-                        Tok::Newline | Tok::Semi | Tok::RBrace | Tok::Eof
-                    ) {
+                    // Fields may also follow each other on one line: their
+                    // keywords are unambiguous.
+                    let next_is_field = matches!(self.peek(), Tok::Ident(s) if FIELD_KEYWORDS.contains(&s.as_str()));
+                    if !next_is_field
+                        && !matches!(
+                            self.peek(),
+                            Tok::Newline | Tok::Semi | Tok::RBrace | Tok::Eof
+                        )
+                    {
                         let _ = self.error_here("`;`, a new line or `}` after the field");
                         self.recover_field();
                     }
@@ -578,6 +589,7 @@ impl Parser {
             );
         }
         let mut productions = Vec::new();
+        let mut recovered = false;
         loop {
             self.skip_newlines();
             while *self.peek() == Tok::Semi {
@@ -601,6 +613,7 @@ impl Parser {
                         start,
                         productions,
                         span: kw.to(span),
+                        recovered: true,
                     });
                 }
                 Tok::Ident(s)
@@ -621,13 +634,17 @@ impl Parser {
                         start,
                         span: kw.to(self.prev_span()),
                         productions,
+                        recovered: true,
                     });
                 }
                 _ => {}
             }
             match self.production() {
                 Ok(p) => productions.push(p),
-                Err(Bail) => self.recover_production(),
+                Err(Bail) => {
+                    recovered = true;
+                    self.recover_production();
+                }
             }
         }
         let end = self.bump().span;
@@ -636,6 +653,7 @@ impl Parser {
             start,
             productions,
             span: kw.to(end),
+            recovered,
         })
     }
 
@@ -694,13 +712,19 @@ impl Parser {
             let stop = match &next {
                 Tok::Pipe | Tok::RBrace | Tok::Eof | Tok::Semi => true,
                 Tok::RParen | Tok::Comma => end == AltEnd::Paren || end == AltEnd::Production,
-                Tok::Ident(_) => {
-                    // Look past newlines for `NAME ->`.
+                Tok::Ident(word) => {
+                    // Look past newlines for `NAME ->`, or for an item
+                    // keyword at the start of a line (a missing `}`).
                     let mut i = self.pos;
                     while self.toks[i].tok == Tok::Newline {
                         i += 1;
                     }
+                    let line_start = i == 0 || self.toks[i - 1].tok == Tok::Newline;
                     self.toks.get(i + 1).is_some_and(|t| t.tok == Tok::Arrow)
+                        || (end == AltEnd::Production
+                            && line_start
+                            && ITEM_KEYWORDS.contains(&word.as_str())
+                            && matches!(self.toks.get(i + 1).map(|t| &t.tok), Some(Tok::Ident(_))))
                 }
                 _ => false,
             };

@@ -21,6 +21,9 @@ pub fn resolve(file: &ast::File) -> (Option<Program>, Vec<Diagnostic>) {
 #[derive(Default)]
 struct Resolver {
     diags: Vec<Diagnostic>,
+    /// Inside a grammar whose productions did not all parse: an unknown
+    /// nonterminal may just be one whose production was lost.
+    quiet_unknown: bool,
     tasks: HashMap<String, TaskId>,
     conditions: HashMap<String, ConditionId>,
     grammars: HashMap<String, GrammarId>,
@@ -146,6 +149,7 @@ impl Resolver {
             let start = match &g.start {
                 Some(s) => match local.get(&s.text) {
                     Some(id) => Some(*id),
+                    None if g.recovered => None,
                     None => {
                         self.diags.push(
                             Diagnostic::error(
@@ -381,6 +385,9 @@ impl Resolver {
                 }
                 if self.predicate(&n.text).is_some() {
                     self.diags.push(misplaced_predicate(&n.text, n.span));
+                    return None;
+                }
+                if self.quiet_unknown {
                     return None;
                 }
                 let mut d = Diagnostic::error(

@@ -418,13 +418,16 @@ fn loops(program: &Program, lang: &Language, a: &Analyser<'_>, diags: &mut Vec<D
     }
 }
 
+/// A nonterminal with the span of its reference to the next one in a cycle.
+type Link = (u32, Span);
+
 fn find_cycle(
     node: u32,
     first: &[Vec<(u32, Span)>],
     path: &mut Vec<(u32, Span)>,
     on_path: &mut [bool],
     done: &mut [bool],
-    report: &mut dyn FnMut(&[(u32, Span)]),
+    report: &mut dyn FnMut(&[Link]),
 ) {
     // Iterative DFS to keep deep grammars off the call stack.
     let mut stack: Vec<(u32, usize)> = vec![(node, 0)];
