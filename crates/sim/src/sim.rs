@@ -230,6 +230,15 @@ impl Sim {
         self.tool_force_world_n = Vector3::zeros();
     }
 
+    /// Advances the physics alone by one step: no servo update, no sensing, no tick.
+    ///
+    /// Only for measuring what [`Sim::step`]'s control and sensing cost on top of rapier
+    /// (`benches/step.rs`); a simulation driven this way has stale readings.
+    #[doc(hidden)]
+    pub fn step_physics_only(&mut self) {
+        self.world.step();
+    }
+
     /// Steps taken since construction.
     pub fn tick(&self) -> u64 {
         self.tick
