@@ -161,7 +161,9 @@ impl Analyser<'_> {
     fn fixpoints(&mut self) {
         loop {
             let mut changed = false;
-            for nt in 0..self.lang.nts.len() {
+            // Later nonterminals are usually used by earlier ones: going
+            // backwards converges in a few rounds instead of one per level.
+            for nt in (0..self.lang.nts.len()).rev() {
                 let alts = &self.lang.nts[nt];
                 let nullable = alts.iter().any(|a| self.alt_nullable(*a));
                 let productive = alts.iter().any(|a| self.alt_productive(*a));
