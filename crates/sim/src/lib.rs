@@ -59,9 +59,16 @@
 //! - Gravity compensation is on by default ([`Sim::set_gravity_compensation`]): the links
 //!   do not feel their weight, as if the controller fed the exact gravity torque forward. Objects
 //!   and payloads do feel gravity.
-//! - The solver runs [`DEFAULT_SOLVER_ITERATIONS`] substeps per 1 ms step (rapier's default is
-//!   4): a stiffly servoed arm pressed on a fixed table then reads a steady force. Contact
-//!   softness is rapier's default. Sleeping is off for every robot link and movable object.
+//! - The solver runs [`DEFAULT_SOLVER_ITERATIONS`] substeps per 1 ms step with rapier's default
+//!   contact softness. Both were chosen by measurement: an admittance loop sliding the probe
+//!   along the table at 2 cm/s with a 15 N set-point reads 15.0 N with a standard deviation of
+//!   0.3 N and stays within ±5 %; 8 or 12 substeps, or softer contacts (10–30 Hz), were
+//!   noisier. Sleeping is off for every robot link and movable object.
+//! - Force control wants a gentle loop: the arm on a fixed table is stiff (the force builds at
+//!   about 1e6 N/m), so an admittance gain around 2e-4 (m/s)/N is stable and 2e-3 is not. A tool
+//!   arriving at 1 cm/s reads an impact peak of about 70 N in its first contact step, 220 N at
+//!   2 cm/s (the arm's momentum stopped within 1 ms); a guarded move should expect it, or
+//!   filter ([`SensorSpec::lowpass_hz`]).
 //! - Friction: a contact uses the smaller coefficient of its two bodies; links and objects
 //!   default to [`DEFAULT_FRICTION`].
 //!

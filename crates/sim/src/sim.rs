@@ -101,6 +101,7 @@ struct RobotModel {
     sensor: LinkFrame,
     /// Colliders on the tool side of the sensor, in a fixed order.
     tool_colliders: Vec<ColliderHandle>,
+    tool_collider_set: HashSet<ColliderHandle>,
     robot_bodies: Vec<RigidBodyHandle>,
 }
 
@@ -909,25 +910,21 @@ impl Sim {
         let inv_dt = 1.0 / self.dt_secs;
         let sensor_pose = self.sensor_pose();
         let origin = sensor_pose.translation.vector;
-        let tool_set: HashSet<ColliderHandle> = self.robot.tool_colliders.iter().copied().collect();
         let mut force = applied_force_world_n;
         let mut torque =
             (self.tool_pose().translation.vector - origin).cross(&applied_force_world_n);
-        let mut per_object: BTreeMap<String, (f64, Vector3<f64>)> = BTreeMap::new();
+        // Keyed by borrowed names: no allocation per contact point in the 1 kHz loop.
+        let mut per_object: BTreeMap<&str, (f64, Vector3<f64>)> = BTreeMap::new();
         for &tool in &self.robot.tool_colliders {
             for_each_contact(
                 &self.world,
                 tool,
-                &tool_set,
+                &self.robot.tool_collider_set,
                 |other, impulse_on_tool, normal_impulse, normal_into_tool, point| {
                     let f = impulse_on_tool * inv_dt;
                     force += f;
                     torque += (point - origin).cross(&f);
-                    let name = self
-                        .collider_names
-                        .get(&other)
-                        .cloned()
-                        .unwrap_or_else(|| "?".into());
+                    let name = self.collider_names.get(&other).map_or("?", String::as_str);
                     let entry = per_object.entry(name).or_insert((0.0, Vector3::zeros()));
                     entry.0 += normal_impulse * inv_dt;
                     entry.1 += normal_into_tool * normal_impulse;
@@ -938,7 +935,7 @@ impl Sim {
             .into_iter()
             .filter(|(_, (f, _))| *f > 0.0)
             .map(|(object, (normal_force_n, weighted))| ToolContact {
-                object,
+                object: object.to_string(),
                 normal_force_n,
                 normal_world: weighted.try_normalize(1e-12).unwrap_or_else(Vector3::zeros),
             })
@@ -962,21 +959,18 @@ impl Sim {
                 continue;
             };
             let own: HashSet<ColliderHandle> = rb.colliders().iter().copied().collect();
-            let mut per_object: BTreeMap<String, f64> = BTreeMap::new();
-            for &c in &own {
+            let mut per_object: BTreeMap<&str, f64> = BTreeMap::new();
+            // The body's collider list, not the set: sums in a fixed order stay bit-identical.
+            for &c in rb.colliders() {
                 for_each_contact(&self.world, c, &own, |other, _, normal_impulse, _, _| {
-                    let name = self
-                        .collider_names
-                        .get(&other)
-                        .cloned()
-                        .unwrap_or_else(|| "?".into());
+                    let name = self.collider_names.get(&other).map_or("?", String::as_str);
                     *per_object.entry(name).or_insert(0.0) += normal_impulse * inv_dt;
                 });
             }
             fingers.extend(per_object.into_iter().filter(|(_, f)| *f > 0.0).map(
                 |(object, normal_force_n)| FingerContact {
                     finger: joint.name.clone(),
-                    object,
+                    object: object.to_string(),
                     normal_force_n,
                 },
             ));
@@ -989,8 +983,8 @@ impl Sim {
 /// solver contact point between `ours` and a collider outside `exclude`, world frame.
 ///
 /// Rapier applies `-normal × impulse` to the pair's first collider (its `force_dir1`) and the
-/// friction impulse along the tangent basis it derives from that direction; both are rebuilt
-/// here exactly as the solver built them, so the sum is the impulse the solver applied.
+/// friction impulse in a tangent basis it derives from that direction alone; the basis is
+/// rebuilt here as the solver builds it, so the sum is the impulse the solver applied.
 fn for_each_contact(
     world: &PhysicsWorld,
     ours: ColliderHandle,
@@ -1010,8 +1004,7 @@ fn for_each_contact(
         for manifold in pair.solver_manifolds() {
             let normal = vec_to_na(manifold.data.normal);
             let force_dir1 = -normal;
-            let [t1, _] = orthonormal_basis(&force_dir1);
-            let t2 = force_dir1.cross(&t1);
+            let [t1, t2] = friction_basis(&force_dir1);
             for contact in &manifold.data.solver_contacts {
                 let index = contact.contact_indices()[0] as usize;
                 let Some(point) = manifold.points.get(index) else {
@@ -1037,16 +1030,15 @@ fn for_each_contact(
     }
 }
 
-/// The orthonormal basis rapier's solver uses for friction (Pixar's branchless construction),
-/// recomputed in f64 from the same f32 normal so the basis matches to rounding.
-fn orthonormal_basis(n: &Vector3<f64>) -> [Vector3<f64>; 2] {
-    let sign = 1f64.copysign(n.z);
-    let a = -1.0 / (sign + n.z);
-    let b = n.x * n.y * a;
-    [
-        Vector3::new(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x),
-        Vector3::new(b, sign + n.y * n.y * a, -n.y),
-    ]
+/// The friction basis of rapier 0.36's contact solver (`compute_tangent_contact_directions`):
+/// `t1` is the second vector of Pixar's branchless orthonormal basis of the force direction
+/// (rapier's `orthonormal_vector`), `t2 = d × t1`. A test checks friction opposes sliding.
+fn friction_basis(d: &Vector3<f64>) -> [Vector3<f64>; 2] {
+    let sign = 1f64.copysign(d.z);
+    let a = -1.0 / (sign + d.z);
+    let b = d.x * d.y * a;
+    let t1 = Vector3::new(b, sign + d.y * d.y * a, -d.y);
+    [t1, d.cross(&t1)]
 }
 
 /// Loads the URDF into `world` as a multibody and gathers everything the Sim needs about it.
@@ -1266,6 +1258,7 @@ fn load_robot(
             .collect(),
         tool,
         sensor,
+        tool_collider_set: tool_colliders.iter().copied().collect(),
         tool_colliders,
         robot_bodies,
     })

@@ -31,9 +31,10 @@ pub struct WorldSpec {
     pub sensor: SensorSpec,
 }
 
-/// Rapier's default of 4 substeps leaves a stiffly servoed arm pressing on a table slightly
-/// jittery at 1 ms; 8 settles contact forces to well under a percent (see the crate docs).
-pub const DEFAULT_SOLVER_ITERATIONS: usize = 8;
+/// Rapier's default of 4 substeps. Measured on a compliant slide at 15 N (see the crate docs),
+/// more substeps make the servoed arm on a fixed table *stiffer* and its force noisier
+/// (standard deviation 0.3 N at 4, 0.8 N at 8, 1.0 N at 12), and cost more.
+pub const DEFAULT_SOLVER_ITERATIONS: usize = 4;
 
 fn default_dt_secs() -> f64 {
     0.001

@@ -219,3 +219,51 @@ fn same_commands_give_bit_identical_states() {
     }
     assert_eq!(poses_a, poses_b);
 }
+
+#[test]
+fn admittance_slide_keeps_the_normal_force_and_friction_opposes_the_motion() {
+    let mut sim = sim(&WorldSpec::ur5e_probe_over_table());
+    // Guarded move down, slowly enough for a small impact.
+    sim.command_tool_twist(Vector3::new(0.0, 0.0, -0.02), Vector3::zeros());
+    while sim.contacts().is_empty() {
+        sim.step();
+        assert!(sim.time_secs() < 10.0, "never touched the table");
+    }
+    let impact_n = sim.wrench().force_world_n.z;
+    // Then an admittance loop: vertical speed proportional to the force error, 2 cm/s along x.
+    let (setpoint_n, gain) = (15.0, 2e-4);
+    let mut readings = Vec::new();
+    for i in 0..3000 {
+        let force = sim.wrench().force_world_n;
+        let vz = (gain * (force.z - setpoint_n)).clamp(-0.02, 0.02);
+        let vx = if i >= 500 { 0.02 } else { 0.0 };
+        sim.command_tool_twist(Vector3::new(vx, 0.0, vz), Vector3::zeros());
+        sim.step();
+        if i >= 1000 {
+            readings.push(sim.wrench().force_world_n);
+        }
+    }
+    let n = readings.len() as f64;
+    let mean = readings.iter().sum::<Vector3<f64>>() / n;
+    let (lo, hi) = readings.iter().fold((f64::MAX, f64::MIN), |(lo, hi), f| {
+        (lo.min(f.z), hi.max(f.z))
+    });
+    println!(
+        "impact {impact_n:.1} N; sliding: fz {:.2} N in [{lo:.2}, {hi:.2}], fx {:.2} N, fy {:.2} N",
+        mean.z, mean.x, mean.y
+    );
+    assert!((mean.z - setpoint_n).abs() < 0.05 * setpoint_n);
+    assert!(
+        lo > 0.8 * setpoint_n && hi < 1.2 * setpoint_n,
+        "force left ±20%: [{lo}, {hi}]"
+    );
+    // Sliding along +x on μ = 0.5: friction pulls the tool back along -x at μ·N.
+    assert!(
+        (mean.x + 0.5 * mean.z).abs() < 0.05 * mean.z,
+        "friction {mean:?}"
+    );
+    assert!(mean.y.abs() < 0.05 * mean.z);
+    let contact = &sim.contacts()[0];
+    assert_eq!(contact.object, "table");
+    assert!(contact.normal_world.z > 0.99);
+}
