@@ -63,7 +63,9 @@
 //!   contact softness. Both were chosen by measurement: an admittance loop sliding the probe
 //!   along the table at 2 cm/s with a 15 N set-point reads 15.0 N with a standard deviation of
 //!   0.3 N and stays within ±5 %; 8 or 12 substeps, or softer contacts (10–30 Hz), were
-//!   noisier. Sleeping is off for every robot link and movable object.
+//!   noisier. Contacts between two dynamic bodies are stiffer than rapier's default
+//!   ([`DYNAMIC_CONTACT_FREQUENCY_HZ`]) so a 20 N grasp squeezes a light peg by under 0.5 mm
+//!   instead of 5 mm. Sleeping is off for every robot link and movable object.
 //! - Force control wants a gentle loop: the arm on a fixed table is stiff (the force builds at
 //!   about 1e6 N/m), so an admittance gain around 2e-4 (m/s)/N is stable and 2e-3 is not. A tool
 //!   arriving at 1 cm/s reads an impact peak of about 70 N in its first contact step, 220 N at
@@ -93,8 +95,9 @@ pub use geometry::{BodyGeometry, BodyKind, ShapeGeometry, ShapeKind};
 pub use nalgebra;
 pub use sensing::{FingerContact, ToolContact, Wrench};
 pub use sim::{
-    CARTESIAN_GAIN_PER_S, DEFAULT_MAX_VELOCITY, JOINT_ARMATURE, LIMIT_MARGIN, MAX_CARTESIAN_ERROR,
-    MAX_SERVO_LEAD, SERVO_DAMPING_RATIO, SERVO_FREQUENCY_HZ, Sim,
+    CARTESIAN_GAIN_PER_S, DEFAULT_MAX_VELOCITY, DYNAMIC_CONTACT_FREQUENCY_HZ, JOINT_ARMATURE,
+    LIMIT_MARGIN, MAX_CARTESIAN_ERROR, MAX_SERVO_LEAD, SERVO_DAMPING_RATIO, SERVO_FREQUENCY_HZ,
+    Sim,
 };
 pub use spec::{
     DEFAULT_FRICTION, DEFAULT_SOLVER_ITERATIONS, InitialJoints, ObjectSpec, RobotSpec, SensorSpec,

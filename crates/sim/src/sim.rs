@@ -31,6 +31,8 @@ use crate::urdf;
 /// (solved inside the velocity solver), so this can sit far above what an explicit PD at 1 kHz
 /// would tolerate; 20 Hz keeps a 5 kg payload within 0.1 mm while contacts stay calm.
 pub const SERVO_FREQUENCY_HZ: f64 = 20.0;
+/// Natural frequency of contacts between two dynamic bodies (fingers and a grasped peg), Hz.
+pub const DYNAMIC_CONTACT_FREQUENCY_HZ: f64 = 120.0;
 /// Damping ratio of the joint servos: critically damped, so a stop does not ring.
 pub const SERVO_DAMPING_RATIO: f64 = 1.0;
 /// Reflected rotor inertia added to every joint, kg·m² (or kg). Real geared joints have it, and
@@ -181,6 +183,14 @@ impl Sim {
         world.gravity = vec_from_na(&Vector3::from(spec.gravity));
         world.integration_parameters.dt = f32_of(spec.dt_secs);
         world.integration_parameters.num_solver_iterations = iterations;
+        // Rapier's contact springs scale with the bodies' masses; between two light dynamic
+        // bodies (a 50 g finger and a 100 g peg) its default 30 Hz lets a 20 N grasp sink 5 mm
+        // into the peg. 120 Hz keeps it under 0.5 mm; contacts with fixed bodies keep rapier's
+        // stiffer default.
+        world
+            .integration_parameters
+            .contact_softness
+            .natural_frequency = f32_of(DYNAMIC_CONTACT_FREQUENCY_HZ);
 
         let mut collider_names = HashMap::new();
         let robot = load_robot(&mut world, spec, base_dir, &mut collider_names)?;
