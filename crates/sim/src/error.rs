@@ -97,6 +97,14 @@ pub enum SimError {
         /// How many values were given.
         given: usize,
     },
+    /// A joint index past the end of [`crate::Sim::joint_names`].
+    #[error("joint index {index} out of range: the robot has {count} movable joints")]
+    JointIndex {
+        /// The index given.
+        index: usize,
+        /// How many movable joints there are.
+        count: usize,
+    },
     /// No object of that name is in the world.
     #[error("no object named `{object}` in the world")]
     UnknownObject {

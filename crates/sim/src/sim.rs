@@ -28,8 +28,10 @@ use crate::spec::{
 use crate::urdf;
 
 /// Natural frequency of the joint position servos, Hz. Rapier's multibody motors are implicit
-/// (solved inside the velocity solver), so this can sit far above what an explicit PD at 1 kHz
-/// would tolerate; 20 Hz keeps a 5 kg payload within 0.1 mm while contacts stay calm.
+/// (solved inside the velocity solver), so they can be stiffer than an explicit PD at 1 kHz
+/// would tolerate; 20 Hz holds the arm under its own weight with no gravity compensation
+/// (test `arm_holds_its_configuration_under_gravity_with_its_motors`) while contact forces stay
+/// steady (test `admittance_slide_keeps_the_normal_force_and_friction_opposes_the_motion`).
 pub const SERVO_FREQUENCY_HZ: f64 = 20.0;
 /// Natural frequency of contacts between two dynamic bodies (fingers and a grasped peg), Hz.
 pub const DYNAMIC_CONTACT_FREQUENCY_HZ: f64 = 120.0;
@@ -330,10 +332,9 @@ impl Sim {
             .robot
             .joints
             .get_mut(joint_index)
-            .ok_or(SimError::JointCount {
-                what: "joint index",
-                expected: count,
-                given: joint_index + 1,
+            .ok_or(SimError::JointIndex {
+                index: joint_index,
+                count,
             })?;
         if max_effort.is_nan() || max_effort < 0.0 {
             return Err(invalid(
