@@ -5,18 +5,82 @@
 //!
 //! It depends on nothing else of taskgram, so that the heavy rerun SDK is
 //! built once and most edits elsewhere do not rebuild it.
+//!
+//! # Entry points
+//! - [`McapRecorder::create`]: an MCAP file (chunked, zstd, with summary and
+//!   indexes) that Foxglove opens without plugins: `foxglove.FrameTransforms`
+//!   on `/tf`, `foxglove.SceneUpdate` on `/scene`, `foxglove.Log` on `/log`,
+//!   and taskgram's own protobuf channels under `/taskgram/` (see
+//!   [`mcap_sink`] for the full list). Program, scenario and URDF are
+//!   attachments, the run's header and summary are metadata records.
+//! - [`RerunRecorder::create`]: a rerun `.rrd` file with 3D geometry, force
+//!   and margin plots, the event log and a blueprint (see [`rerun_sink`]).
+//! - [`read_trace`]: the realized trace, program and summary read back from
+//!   an MCAP file alone, also from one cut short by a killed process.
+//! - [`spawn_viewer`]: starts `rerun FILE` if the viewer is installed.
+//! - [`synthetic`]: a made-up run, for tests and benchmarks.
+//!
+//! Both sinks finish on drop if [`Recorder::finish`] was not called, and
+//! `finish` may be called more than once, so an early return, a panic
+//! unwinding or an interrupt handler that drops the recorder still leaves
+//! closed files holding everything up to that moment.
+//!
+//! Time in recordings is always simulated time (from 0), never wall-clock.
 
+pub mod mcap_sink;
 pub mod model;
+pub mod proto;
+pub mod read;
+pub mod rerun_sink;
+pub mod synthetic;
 
+pub use mcap_sink::McapRecorder;
 pub use model::*;
+pub use read::{RecordedRun, read_trace};
+pub use rerun_sink::{RerunRecorder, spawn_viewer};
 
-/// Why a recorder could not write.
+/// Why a recorder could not write, or a recording could not be read.
 #[derive(Debug, thiserror::Error)]
 pub enum RecordError {
     #[error("cannot write recording `{path}`: {message}")]
     Write { path: String, message: String },
     #[error("recording: {0}")]
     Other(String),
+    #[error("cannot open `{path}`: {source}")]
+    Io {
+        path: String,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("MCAP file `{path}`: {source}")]
+    Mcap {
+        path: String,
+        #[source]
+        source: mcap::McapError,
+    },
+    #[error("rerun recording `{path}`: {message}")]
+    Rerun { path: String, message: String },
+    #[error("MCAP file `{path}`: cannot decode a message on `{topic}`: {message}")]
+    Decode {
+        path: String,
+        topic: String,
+        message: String,
+    },
+    #[error("MCAP file `{path}` holds no taskgram run (no `taskgram.run` metadata record)")]
+    NotATaskgramRecording { path: String },
+    #[error("`{call}` called before `begin`")]
+    NotBegun { call: &'static str },
+    #[error(
+        "the rerun viewer is not on the PATH; install it with `pip install rerun-sdk==0.36.3` \
+         (the viewer must match the SDK version that wrote the file), then run `rerun {path}`"
+    )]
+    ViewerNotFound { path: String },
+    #[error("cannot start the rerun viewer `{viewer}`: {source}")]
+    ViewerSpawn {
+        viewer: String,
+        #[source]
+        source: std::io::Error,
+    },
 }
 
 /// A sink for a run. Calls come in this order: `begin` once, then for each

@@ -10,14 +10,27 @@ pub struct Pose {
 
 #[derive(Debug, Clone, PartialEq)]
 pub enum Geometry {
-    Box { half_extents_m: [f64; 3] },
-    Sphere { radius_m: f64 },
+    Box {
+        half_extents_m: [f64; 3],
+    },
+    Sphere {
+        radius_m: f64,
+    },
     /// Axis along local z.
-    Cylinder { radius_m: f64, half_height_m: f64 },
+    Cylinder {
+        radius_m: f64,
+        half_height_m: f64,
+    },
     /// Axis along local z.
-    Capsule { radius_m: f64, half_height_m: f64 },
+    Capsule {
+        radius_m: f64,
+        half_height_m: f64,
+    },
     /// A triangle mesh (or a convex hull's triangles), in the shape's frame.
-    Mesh { vertices_m: Vec<[f64; 3]>, triangles: Vec<[u32; 3]> },
+    Mesh {
+        vertices_m: Vec<[f64; 3]>,
+        triangles: Vec<[u32; 3]>,
+    },
     /// An infinite plane through the origin with normal +z.
     Plane,
 }
@@ -102,9 +115,27 @@ impl EventKind {
         }
     }
 
+    /// The inverse of [`EventKind::as_str`], for reading a recording back.
+    pub fn parse(name: &str) -> Option<Self> {
+        [
+            EventKind::Start,
+            EventKind::Goal,
+            EventKind::InvariantBroken,
+            EventKind::GoalFailed,
+            EventKind::ConditionTrue,
+            EventKind::ConditionFalse,
+            EventKind::Timeout,
+        ]
+        .into_iter()
+        .find(|kind| kind.as_str() == name)
+    }
+
     /// Failures show as errors in viewers.
     pub fn is_failure(self) -> bool {
-        matches!(self, EventKind::InvariantBroken | EventKind::GoalFailed | EventKind::Timeout)
+        matches!(
+            self,
+            EventKind::InvariantBroken | EventKind::GoalFailed | EventKind::Timeout
+        )
     }
 }
 

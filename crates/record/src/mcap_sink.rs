@@ -1,0 +1,664 @@
+//! The MCAP sink: a chunked, zstd-compressed file with summary and indexes.
+//!
+//! Channels (all protobuf; schemas are in the file):
+//!
+//! | topic | schema | when |
+//! | --- | --- | --- |
+//! | `/scene` | `foxglove.SceneUpdate` | once: every body's shapes, frame-locked to the body's frame |
+//! | `/tf` | `foxglove.FrameTransforms` | every logged tick: `world` → each body, `world` → tool frame |
+//! | `/log` | `foxglove.Log` | every trace event; failures at level ERROR |
+//! | `/taskgram/events` | `taskgram.TraceEvent` | every trace event, with tick and time |
+//! | `/taskgram/wrench` | `taskgram.Wrench` | every logged tick |
+//! | `/taskgram/joint_states` | `taskgram.JointStates` | every logged tick |
+//! | `/taskgram/command/<task>` | `taskgram.ServoCommand` | every logged tick the servo runs |
+//! | `/taskgram/predicate/<name>` | `taskgram.PredicateValue` | every logged tick it is monitored |
+//! | `/taskgram/active_tasks` | `taskgram.ActiveTasks` | every logged tick |
+//!
+//! Message log times are simulated nanoseconds from the run's start.
+//! Attachments hold the header's files (program, scenario, URDF); metadata
+//! record [`RUN_METADATA`] holds the scenario name, the program text, `dt`
+//! and frame names, [`USER_METADATA`] the header's free-form pairs, and
+//! [`SUMMARY_METADATA`] (written by `finish`) the run's outcome.
+//!
+//! The file is flushed (its chunk closed) after `begin` and after every
+//! trace event, so that a process killed mid-run leaves a file from which
+//! [`crate::read_trace`] recovers the whole trace up to the kill; ticks
+//! after the last event may be lost with the open chunk.
+
+use std::collections::{BTreeMap, HashMap};
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+
+use foxglove::Encode;
+use foxglove::messages as fg;
+
+use crate::proto;
+use crate::{
+    EventRecord, Geometry, Pose, RecordError, Recorder, RunHeader, RunSummary, Shape, TickSample,
+};
+
+pub const TOPIC_SCENE: &str = "/scene";
+pub const TOPIC_TF: &str = "/tf";
+pub const TOPIC_LOG: &str = "/log";
+pub const TOPIC_EVENTS: &str = "/taskgram/events";
+pub const TOPIC_WRENCH: &str = "/taskgram/wrench";
+pub const TOPIC_JOINT_STATES: &str = "/taskgram/joint_states";
+pub const TOPIC_ACTIVE_TASKS: &str = "/taskgram/active_tasks";
+/// Followed by the task's name.
+pub const TOPIC_COMMAND_PREFIX: &str = "/taskgram/command/";
+/// Followed by the predicate's name.
+pub const TOPIC_PREDICATE_PREFIX: &str = "/taskgram/predicate/";
+/// The frame every pose is given in.
+pub const WORLD_FRAME: &str = "world";
+
+/// Metadata record with the run's header: `scenario_name`, `program_text`,
+/// `dt_secs`, `tool_frame`, `sensor_frame`, `joint_names`, `body_names`
+/// (names one per line).
+pub const RUN_METADATA: &str = "taskgram.run";
+/// Metadata record with the header's free-form key/value pairs.
+pub const USER_METADATA: &str = "taskgram.metadata";
+/// Metadata record with the run's summary: `outcome`, `member`, `ticks`,
+/// `sim_secs` and, when the run stopped early, `error`.
+pub const SUMMARY_METADATA: &str = "taskgram.summary";
+
+/// Records a run into an MCAP file. See the [module docs](self).
+pub struct McapRecorder {
+    path: PathBuf,
+    /// `None` once finished.
+    writer: Option<mcap::Writer<BufWriter<File>>>,
+    state: Option<Begun>,
+    /// Reused across messages so encoding does not allocate per message.
+    buf: Vec<u8>,
+    sequence: u32,
+    /// The last tick logged and its time, for the summary written on drop.
+    last_tick: (u64, f64),
+}
+
+/// What `begin` set up.
+struct Begun {
+    schema_ids: HashMap<&'static str, u16>,
+    fixed: FixedChannels,
+    /// Channels of servos and predicates, added when first seen.
+    dynamic: HashMap<String, u16>,
+    body_names: Vec<String>,
+    tool_frame: String,
+    sensor_frame: String,
+    joint_names: Vec<String>,
+}
+
+struct FixedChannels {
+    tf: u16,
+    log: u16,
+    events: u16,
+    wrench: u16,
+    joint_states: u16,
+    active_tasks: u16,
+}
+
+impl std::fmt::Debug for McapRecorder {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("McapRecorder")
+            .field("path", &self.path)
+            .field("finished", &self.writer.is_none())
+            .finish_non_exhaustive()
+    }
+}
+
+/// Simulated seconds as MCAP's nanosecond log time; negative clamps to 0.
+fn log_time_ns(time_secs: f64) -> u64 {
+    (time_secs.max(0.0) * 1e9).round() as u64
+}
+
+fn timestamp(time_secs: f64) -> fg::Timestamp {
+    let ns = log_time_ns(time_secs);
+    fg::Timestamp::new((ns / 1_000_000_000) as u32, (ns % 1_000_000_000) as u32)
+}
+
+fn fg_pose(pose: &Pose) -> fg::Pose {
+    let [x, y, z] = pose.translation;
+    let [qx, qy, qz, qw] = pose.rotation_xyzw;
+    fg::Pose {
+        position: Some(fg::Vector3 { x, y, z }),
+        orientation: Some(fg::Quaternion {
+            x: qx,
+            y: qy,
+            z: qz,
+            w: qw,
+        }),
+    }
+}
+
+/// A pose composed with an offset along the pose's own z axis, for the
+/// two spheres of a capsule.
+fn offset_along_z(pose: &Pose, dz: f64) -> Pose {
+    let [x, y, z, w] = pose.rotation_xyzw;
+    // The rotated z axis is the third column of the rotation matrix.
+    let axis = [
+        2.0 * (x * z + w * y),
+        2.0 * (y * z - w * x),
+        1.0 - 2.0 * (x * x + y * y),
+    ];
+    let t = pose.translation;
+    Pose {
+        translation: [
+            t[0] + dz * axis[0],
+            t[1] + dz * axis[1],
+            t[2] + dz * axis[2],
+        ],
+        rotation_xyzw: pose.rotation_xyzw,
+    }
+}
+
+/// Adds one shape's primitives to a scene entity. Foxglove has no capsule
+/// or plane: a capsule is a cylinder and two spheres, a plane a thin 20 m
+/// square just below z = 0.
+fn add_shape(entity: &mut fg::SceneEntity, shape: &Shape, color: fg::Color) {
+    let pose = &shape.body_from_shape;
+    let size = |x: f64, y: f64, z: f64| Some(fg::Vector3 { x, y, z });
+    match &shape.geometry {
+        Geometry::Box {
+            half_extents_m: [hx, hy, hz],
+        } => entity.cubes.push(fg::CubePrimitive {
+            pose: Some(fg_pose(pose)),
+            size: size(2.0 * hx, 2.0 * hy, 2.0 * hz),
+            color: Some(color),
+        }),
+        Geometry::Sphere { radius_m: r } => entity.spheres.push(fg::SpherePrimitive {
+            pose: Some(fg_pose(pose)),
+            size: size(2.0 * r, 2.0 * r, 2.0 * r),
+            color: Some(color),
+        }),
+        Geometry::Cylinder {
+            radius_m: r,
+            half_height_m: h,
+        } => {
+            entity.cylinders.push(fg::CylinderPrimitive {
+                pose: Some(fg_pose(pose)),
+                size: size(2.0 * r, 2.0 * r, 2.0 * h),
+                bottom_scale: 1.0,
+                top_scale: 1.0,
+                color: Some(color),
+            });
+        }
+        Geometry::Capsule {
+            radius_m: r,
+            half_height_m: h,
+        } => {
+            entity.cylinders.push(fg::CylinderPrimitive {
+                pose: Some(fg_pose(pose)),
+                size: size(2.0 * r, 2.0 * r, 2.0 * h),
+                bottom_scale: 1.0,
+                top_scale: 1.0,
+                color: Some(color),
+            });
+            for dz in [-h, *h] {
+                entity.spheres.push(fg::SpherePrimitive {
+                    pose: Some(fg_pose(&offset_along_z(pose, dz))),
+                    size: size(2.0 * r, 2.0 * r, 2.0 * r),
+                    color: Some(color),
+                });
+            }
+        }
+        Geometry::Mesh {
+            vertices_m,
+            triangles,
+        } => {
+            entity.triangles.push(fg::TriangleListPrimitive {
+                pose: Some(fg_pose(pose)),
+                points: vertices_m
+                    .iter()
+                    .map(|&[x, y, z]| fg::Point3 { x, y, z })
+                    .collect(),
+                color: Some(color),
+                colors: Vec::new(),
+                indices: triangles.iter().flatten().copied().collect(),
+            });
+        }
+        Geometry::Plane => entity.cubes.push(fg::CubePrimitive {
+            pose: Some(fg_pose(&offset_along_z(pose, -0.0005))),
+            size: size(20.0, 20.0, 0.001),
+            color: Some(color),
+        }),
+    }
+}
+
+fn media_type(name: &str) -> &'static str {
+    match Path::new(name).extension().and_then(|e| e.to_str()) {
+        Some("toml") => "application/toml",
+        Some("urdf" | "xml") => "application/xml",
+        Some("json") => "application/json",
+        _ => "text/plain",
+    }
+}
+
+impl McapRecorder {
+    /// Creates (or truncates) the file at `path`. Nothing but the MCAP
+    /// header is written until [`Recorder::begin`].
+    pub fn create(path: &Path) -> Result<Self, RecordError> {
+        let file = File::create(path).map_err(|source| RecordError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        let options = mcap::WriteOptions::new()
+            .compression(Some(mcap::Compression::Zstd))
+            .profile("")
+            .library(concat!("taskgram-record ", env!("CARGO_PKG_VERSION")))
+            // Smaller than the default 768 KiB so that a killed run loses
+            // at most this much (compressed, ~1 s of 1 kHz ticks).
+            .chunk_size(Some(256 * 1024));
+        let writer = options
+            .create(BufWriter::new(file))
+            .map_err(|source| RecordError::Mcap {
+                path: path.display().to_string(),
+                source,
+            })?;
+        Ok(McapRecorder {
+            path: path.to_owned(),
+            writer: Some(writer),
+            state: None,
+            buf: Vec::with_capacity(4096),
+            sequence: 0,
+            last_tick: (0, 0.0),
+        })
+    }
+
+    fn mcap_error(&self, source: mcap::McapError) -> RecordError {
+        RecordError::Mcap {
+            path: self.path.display().to_string(),
+            source,
+        }
+    }
+
+    fn finished_error(&self) -> RecordError {
+        RecordError::Write {
+            path: self.path.display().to_string(),
+            message: "the recording is already finished".to_owned(),
+        }
+    }
+
+    fn writer(&mut self) -> Result<&mut mcap::Writer<BufWriter<File>>, RecordError> {
+        if self.writer.is_none() {
+            return Err(self.finished_error());
+        }
+        Ok(self.writer.as_mut().expect("checked above"))
+    }
+
+    /// Writes `buf` (already encoded) on `channel_id`.
+    fn write_buf(&mut self, channel_id: u16, time_secs: f64) -> Result<(), RecordError> {
+        self.sequence = self.sequence.wrapping_add(1);
+        let header = mcap::records::MessageHeader {
+            channel_id,
+            sequence: self.sequence,
+            log_time: log_time_ns(time_secs),
+            publish_time: log_time_ns(time_secs),
+        };
+        let Some(writer) = self.writer.as_mut() else {
+            return Err(self.finished_error());
+        };
+        let result = writer.write_to_known_channel(&header, &self.buf);
+        result.map_err(|e| self.mcap_error(e))
+    }
+
+    fn write_prost(
+        &mut self,
+        channel_id: u16,
+        time_secs: f64,
+        message: &impl prost::Message,
+    ) -> Result<(), RecordError> {
+        self.buf.clear();
+        // Encoding into a Vec cannot run out of space.
+        message.encode(&mut self.buf).expect("Vec grows as needed");
+        self.write_buf(channel_id, time_secs)
+    }
+
+    fn write_foxglove<M: Encode>(
+        &mut self,
+        channel_id: u16,
+        time_secs: f64,
+        message: &M,
+    ) -> Result<(), RecordError> {
+        self.buf.clear();
+        message
+            .encode(&mut self.buf)
+            .map_err(|e| RecordError::Write {
+                path: self.path.display().to_string(),
+                message: format!("cannot encode a message: {e}"),
+            })?;
+        self.write_buf(channel_id, time_secs)
+    }
+
+    /// The channel of a servo or predicate topic, added when first seen.
+    fn dynamic_channel(
+        &mut self,
+        topic: String,
+        message: &'static str,
+    ) -> Result<u16, RecordError> {
+        let state = self
+            .state
+            .as_mut()
+            .ok_or(RecordError::NotBegun { call: "tick" })?;
+        if let Some(&id) = state.dynamic.get(&topic) {
+            return Ok(id);
+        }
+        let schema_id = state.schema_ids[message];
+        let writer = self.writer.as_mut().ok_or_else(|| RecordError::Write {
+            path: self.path.display().to_string(),
+            message: "the recording is already finished".to_owned(),
+        })?;
+        let id = writer
+            .add_channel(schema_id, &topic, "protobuf", &BTreeMap::new())
+            .map_err(|source| RecordError::Mcap {
+                path: self.path.display().to_string(),
+                source,
+            })?;
+        state.dynamic.insert(topic, id);
+        Ok(id)
+    }
+
+    fn write_metadata(
+        &mut self,
+        name: &str,
+        pairs: BTreeMap<String, String>,
+    ) -> Result<(), RecordError> {
+        let metadata = mcap::records::Metadata {
+            name: name.to_owned(),
+            metadata: pairs,
+        };
+        let result = self.writer()?.write_metadata(&metadata);
+        result.map_err(|e| self.mcap_error(e))
+    }
+
+    fn flush(&mut self) -> Result<(), RecordError> {
+        let result = self.writer()?.flush();
+        result.map_err(|e| self.mcap_error(e))
+    }
+}
+
+impl Recorder for McapRecorder {
+    fn begin(&mut self, header: &RunHeader) -> Result<(), RecordError> {
+        let path = self.path.display().to_string();
+        let mcap_err = |source| RecordError::Mcap {
+            path: path.clone(),
+            source,
+        };
+        let writer = self.writer()?;
+
+        let mut schema_ids = HashMap::new();
+        let own_schema = proto::schema_data();
+        for (message, _) in proto::MESSAGES {
+            let id = writer
+                .add_schema(&proto::full_name(message), "protobuf", &own_schema)
+                .map_err(mcap_err)?;
+            schema_ids.insert(*message, id);
+        }
+        let mut foxglove_channel = |topic: &str, schema: Option<foxglove::Schema>| {
+            let schema = schema.expect("foxglove's well-known messages have schemas");
+            let schema_id = writer.add_schema(&schema.name, &schema.encoding, &schema.data)?;
+            writer.add_channel(schema_id, topic, "protobuf", &BTreeMap::new())
+        };
+        let scene =
+            foxglove_channel(TOPIC_SCENE, fg::SceneUpdate::get_schema()).map_err(mcap_err)?;
+        let tf = foxglove_channel(TOPIC_TF, fg::FrameTransforms::get_schema()).map_err(mcap_err)?;
+        let log = foxglove_channel(TOPIC_LOG, fg::Log::get_schema()).map_err(mcap_err)?;
+        let mut own_channel = |topic: &str, message: &str| {
+            writer.add_channel(schema_ids[message], topic, "protobuf", &BTreeMap::new())
+        };
+        let fixed = FixedChannels {
+            tf,
+            log,
+            events: own_channel(TOPIC_EVENTS, "TraceEvent").map_err(mcap_err)?,
+            wrench: own_channel(TOPIC_WRENCH, "Wrench").map_err(mcap_err)?,
+            joint_states: own_channel(TOPIC_JOINT_STATES, "JointStates").map_err(mcap_err)?,
+            active_tasks: own_channel(TOPIC_ACTIVE_TASKS, "ActiveTasks").map_err(mcap_err)?,
+        };
+
+        // Attachments and metadata go outside chunks, before any message,
+        // so that even a file cut short right after `begin` holds them.
+        for (name, contents) in &header.attachments {
+            let attachment = mcap::Attachment {
+                log_time: 0,
+                create_time: 0,
+                name: name.clone(),
+                media_type: media_type(name).to_owned(),
+                data: std::borrow::Cow::Borrowed(contents.as_bytes()),
+            };
+            writer.attach(&attachment).map_err(mcap_err)?;
+        }
+        let body_names: Vec<String> = header.bodies.iter().map(|b| b.name.clone()).collect();
+        let run = BTreeMap::from([
+            ("scenario_name".to_owned(), header.scenario_name.clone()),
+            ("program_text".to_owned(), header.program_text.clone()),
+            ("dt_secs".to_owned(), header.dt_secs.to_string()),
+            ("tool_frame".to_owned(), header.tool_frame.clone()),
+            ("sensor_frame".to_owned(), header.sensor_frame.clone()),
+            ("joint_names".to_owned(), header.joint_names.join("\n")),
+            ("body_names".to_owned(), body_names.join("\n")),
+        ]);
+        self.write_metadata(RUN_METADATA, run)?;
+        self.write_metadata(USER_METADATA, header.metadata.iter().cloned().collect())?;
+
+        self.state = Some(Begun {
+            schema_ids,
+            fixed,
+            dynamic: HashMap::new(),
+            body_names,
+            tool_frame: header.tool_frame.clone(),
+            sensor_frame: header.sensor_frame.clone(),
+            joint_names: header.joint_names.clone(),
+        });
+
+        let entities = header
+            .bodies
+            .iter()
+            .map(|body| {
+                let [r, g, b, a] = body.color.map(f64::from);
+                let mut entity = fg::SceneEntity {
+                    timestamp: Some(timestamp(0.0)),
+                    frame_id: body.name.clone(),
+                    id: body.name.clone(),
+                    // Moves with its frame as `/tf` updates it.
+                    frame_locked: true,
+                    ..Default::default()
+                };
+                for shape in &body.shapes {
+                    add_shape(&mut entity, shape, fg::Color { r, g, b, a });
+                }
+                entity
+            })
+            .collect();
+        self.write_foxglove(
+            scene,
+            0.0,
+            &fg::SceneUpdate {
+                deletions: Vec::new(),
+                entities,
+            },
+        )?;
+        self.flush()
+    }
+
+    fn event(&mut self, event: &EventRecord) -> Result<(), RecordError> {
+        let state = self
+            .state
+            .as_ref()
+            .ok_or(RecordError::NotBegun { call: "event" })?;
+        let (events, log) = (state.fixed.events, state.fixed.log);
+        let t = event.time_secs;
+        self.write_prost(
+            events,
+            t,
+            &proto::TraceEvent {
+                tick: event.tick,
+                time_secs: t,
+                label: event.label.clone(),
+                kind: event.kind.as_str().to_owned(),
+                subject: event.subject.clone(),
+                detail: event.detail.clone(),
+            },
+        )?;
+        let level = if event.kind.is_failure() {
+            fg::log::Level::Error
+        } else {
+            fg::log::Level::Info
+        };
+        let message = if event.detail.is_empty() {
+            event.label.clone()
+        } else {
+            format!("{}: {}", event.label, event.detail)
+        };
+        self.write_foxglove(
+            log,
+            t,
+            &fg::Log {
+                timestamp: Some(timestamp(t)),
+                level: level as i32,
+                message,
+                name: event.subject.clone(),
+                file: String::new(),
+                line: 0,
+            },
+        )?;
+        // The trace is what a cut-short recording must not lose.
+        self.flush()
+    }
+
+    fn tick(&mut self, sample: &TickSample) -> Result<(), RecordError> {
+        let state = self
+            .state
+            .as_ref()
+            .ok_or(RecordError::NotBegun { call: "tick" })?;
+        let fixed = (
+            state.fixed.tf,
+            state.fixed.wrench,
+            state.fixed.joint_states,
+            state.fixed.active_tasks,
+        );
+        let (tf, wrench, joint_states, active_tasks) = fixed;
+        let t = sample.time_secs;
+        self.last_tick = (sample.tick, t);
+        let stamp = Some(timestamp(t));
+        let frame = |child: &str, pose: &Pose| {
+            let fg::Pose {
+                position,
+                orientation,
+            } = fg_pose(pose);
+            fg::FrameTransform {
+                timestamp: stamp,
+                parent_frame_id: WORLD_FRAME.to_owned(),
+                child_frame_id: child.to_owned(),
+                translation: position,
+                rotation: orientation,
+            }
+        };
+        let mut transforms: Vec<fg::FrameTransform> = state
+            .body_names
+            .iter()
+            .zip(&sample.body_poses)
+            .map(|(name, pose)| frame(name, pose))
+            .collect();
+        transforms.push(frame(&state.tool_frame, &sample.tool_pose));
+        let wrench_message = proto::Wrench {
+            tick: sample.tick,
+            time_secs: t,
+            sensor_frame: state.sensor_frame.clone(),
+            force_sensor_n: Some(sample.force_sensor_n.into()),
+            torque_sensor_nm: Some(sample.torque_sensor_nm.into()),
+            force_world_n: Some(sample.force_world_n.into()),
+            torque_world_nm: Some(sample.torque_world_nm.into()),
+        };
+        let joints = proto::JointStates {
+            tick: sample.tick,
+            time_secs: t,
+            name: state.joint_names.clone(),
+            position_rad: sample.joint_positions_rad.clone(),
+            velocity_radps: sample.joint_velocities_radps.clone(),
+        };
+
+        self.write_foxglove(tf, t, &fg::FrameTransforms { transforms })?;
+        self.write_prost(wrench, t, &wrench_message)?;
+        self.write_prost(joint_states, t, &joints)?;
+        for command in &sample.commands {
+            let channel = self.dynamic_channel(
+                format!("{TOPIC_COMMAND_PREFIX}{}", command.task),
+                "ServoCommand",
+            )?;
+            let message = proto::ServoCommand {
+                tick: sample.tick,
+                time_secs: t,
+                task: command.task.clone(),
+                linear_mps: Some(command.linear_mps.into()),
+                angular_radps: Some(command.angular_radps.into()),
+            };
+            self.write_prost(channel, t, &message)?;
+        }
+        for predicate in &sample.predicates {
+            let channel = self.dynamic_channel(
+                format!("{TOPIC_PREDICATE_PREFIX}{}", predicate.name),
+                "PredicateValue",
+            )?;
+            let message = proto::PredicateValue {
+                tick: sample.tick,
+                time_secs: t,
+                name: predicate.name.clone(),
+                role: predicate.role.as_str().to_owned(),
+                value: predicate.value,
+                margin: predicate.margin,
+            };
+            self.write_prost(channel, t, &message)?;
+        }
+        let active = proto::ActiveTasks {
+            tick: sample.tick,
+            time_secs: t,
+            tasks: sample.active_tasks.clone(),
+        };
+        self.write_prost(active_tasks, t, &active)
+    }
+
+    fn finish(&mut self, summary: &RunSummary) -> Result<(), RecordError> {
+        if self.writer.is_none() {
+            return Ok(());
+        }
+        let mut pairs = BTreeMap::from([
+            ("outcome".to_owned(), summary.outcome.clone()),
+            ("member".to_owned(), summary.member.to_string()),
+            ("ticks".to_owned(), summary.ticks.to_string()),
+            ("sim_secs".to_owned(), summary.sim_secs.to_string()),
+        ]);
+        if let Some(error) = &summary.error {
+            pairs.insert("error".to_owned(), error.clone());
+        }
+        // Write the summary even if metadata fails, then close regardless:
+        // the file must end with its summary section and footer.
+        let metadata_result = self.write_metadata(SUMMARY_METADATA, pairs);
+        let mut writer = self.writer.take().expect("checked above");
+        let finish_result = writer.finish().map_err(|e| self.mcap_error(e));
+        let close_result = writer
+            .into_inner()
+            .into_inner()
+            .map_err(|e| e.into_error())
+            .and_then(|file| file.sync_all())
+            .map_err(|source| RecordError::Io {
+                path: self.path.display().to_string(),
+                source,
+            });
+        metadata_result
+            .and(finish_result.map(drop))
+            .and(close_result)
+    }
+}
+
+impl Drop for McapRecorder {
+    fn drop(&mut self) {
+        if self.writer.is_some() {
+            // Nobody is left to report to; the summary says why it ended.
+            let _ = self.finish(&RunSummary {
+                outcome: "aborted".to_owned(),
+                member: false,
+                ticks: self.last_tick.0,
+                sim_secs: self.last_tick.1,
+                error: Some("the recorder was dropped before `finish`".to_owned()),
+            });
+        }
+    }
+}

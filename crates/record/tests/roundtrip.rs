@@ -1,0 +1,310 @@
+//! Both sinks write a synthetic run; the files are read back with their
+//! formats' own readers (the mcap crate, rerun's `re_log_encoding`).
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::Path;
+
+use foxglove::Decode;
+use taskgram_record::mcap_sink::{TOPIC_EVENTS, TOPIC_LOG, TOPIC_SCENE, TOPIC_TF};
+use taskgram_record::{McapRecorder, Recorder, RerunRecorder, read_trace, synthetic};
+
+const DT_SECS: f64 = 0.001;
+const TICKS: u64 = 300;
+
+fn write_mcap(path: &Path, log_every: u64) -> Vec<taskgram_record::EventRecord> {
+    let mut recorder = McapRecorder::create(path).expect("create");
+    let events = synthetic::drive(&mut recorder, TICKS, DT_SECS, log_every).expect("drive");
+    recorder
+        .finish(&synthetic::summary(TICKS, DT_SECS))
+        .expect("finish");
+    events
+}
+
+/// Messages per topic, read with the mcap crate's message stream.
+fn messages_by_topic(bytes: &[u8]) -> BTreeMap<String, Vec<Vec<u8>>> {
+    let mut by_topic: BTreeMap<String, Vec<Vec<u8>>> = BTreeMap::new();
+    for message in mcap::MessageStream::new(bytes).expect("stream") {
+        let message = message.expect("message");
+        by_topic
+            .entry(message.channel.topic.clone())
+            .or_default()
+            .push(message.data.into_owned());
+    }
+    by_topic
+}
+
+#[test]
+fn mcap_has_every_channel_one_transform_per_tick_and_the_trace() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("run.mcap");
+    let written = write_mcap(&path, 1);
+    let bytes = std::fs::read(&path).expect("read");
+
+    // The summary section, with indexes and statistics, is there.
+    let summary = mcap::Summary::read(&bytes)
+        .expect("summary")
+        .expect("has a summary");
+    let stats = summary.stats.as_ref().expect("statistics");
+    assert!(!summary.chunk_indexes.is_empty(), "chunked");
+    assert_eq!(stats.attachment_count, 3);
+    for (id, channel) in &summary.channels {
+        let count = stats.channel_message_counts.get(id).copied().unwrap_or(0);
+        assert!(count > 0, "channel `{}` has no messages", channel.topic);
+        let schema = channel.schema.as_ref().expect("every channel has a schema");
+        assert_eq!(schema.encoding, "protobuf");
+        assert_eq!(channel.message_encoding, "protobuf");
+    }
+    let topics: BTreeSet<_> = summary
+        .channels
+        .values()
+        .map(|c| c.topic.as_str())
+        .collect();
+    for topic in [
+        TOPIC_SCENE,
+        TOPIC_TF,
+        TOPIC_LOG,
+        TOPIC_EVENTS,
+        "/taskgram/wrench",
+        "/taskgram/joint_states",
+        "/taskgram/active_tasks",
+        "/taskgram/command/Approach",
+        "/taskgram/predicate/G_Approach",
+        "/taskgram/predicate/I_Approach",
+        "/taskgram/predicate/contact",
+    ] {
+        assert!(topics.contains(topic), "missing `{topic}` in {topics:?}");
+    }
+
+    let by_topic = messages_by_topic(&bytes);
+    let tf = &by_topic[TOPIC_TF];
+    assert_eq!(
+        tf.len() as u64,
+        TICKS,
+        "one FrameTransforms per logged tick"
+    );
+    let first = foxglove::messages::FrameTransforms::decode(tf[0].as_slice()).expect("decode tf");
+    assert_eq!(
+        first.transforms.len(),
+        synthetic::BODIES + 1,
+        "every body and the tool"
+    );
+    assert_eq!(first.transforms[0].parent_frame_id, "world");
+    let scene = foxglove::messages::SceneUpdate::decode(by_topic[TOPIC_SCENE][0].as_slice())
+        .expect("scene");
+    assert_eq!(scene.entities.len(), synthetic::BODIES);
+    let log = foxglove::messages::Log::decode(by_topic[TOPIC_LOG][3].as_slice()).expect("log");
+    assert_eq!(
+        log.level,
+        foxglove::messages::log::Level::Error as i32,
+        "a broken invariant is an error"
+    );
+
+    let run = read_trace(&path).expect("read_trace");
+    assert_eq!(
+        run.events, written,
+        "the trace read back equals the trace written"
+    );
+    assert_eq!(run.summary, Some(synthetic::summary(TICKS, DT_SECS)));
+    assert_eq!(run.program_text, synthetic::header(DT_SECS).program_text);
+    assert_eq!(run.scenario_name, "synthetic");
+    assert_eq!(run.attachments, synthetic::header(DT_SECS).attachments);
+    assert!(run.complete);
+}
+
+#[test]
+fn mcap_logging_every_tenth_tick_has_a_tenth_of_the_transforms() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("run.mcap");
+    let written = write_mcap(&path, 10);
+    let by_topic = messages_by_topic(&std::fs::read(&path).expect("read"));
+    assert_eq!(by_topic[TOPIC_TF].len() as u64, TICKS / 10);
+    assert_eq!(
+        read_trace(&path).expect("read").events,
+        written,
+        "events are never decimated"
+    );
+}
+
+#[test]
+fn truncated_mcap_yields_the_trace_up_to_its_last_complete_chunk() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("run.mcap");
+    let written = write_mcap(&path, 1);
+    let bytes = std::fs::read(&path).expect("read");
+    let mut previous = usize::MAX;
+    // Cut at many places; the events recovered must always be a prefix of
+    // the trace, and grow with the length kept.
+    for fraction in [0.99, 0.9, 0.7, 0.5, 0.3, 0.1] {
+        let cut = dir.path().join("cut.mcap");
+        std::fs::write(&cut, &bytes[..(bytes.len() as f64 * fraction) as usize]).expect("write");
+        let run = read_trace(&cut).expect("a cut-short file still reads");
+        if run.complete {
+            // Cut in the summary section: the data section is whole.
+            assert_eq!(run.events, written);
+            assert!(run.summary.is_some());
+        } else {
+            assert_eq!(run.summary, None);
+        }
+        assert_eq!(
+            run.events[..],
+            written[..run.events.len()],
+            "a prefix of the trace"
+        );
+        assert!(run.events.len() <= previous);
+        previous = run.events.len();
+        assert_eq!(run.program_text, synthetic::header(DT_SECS).program_text);
+    }
+    assert!(
+        previous < written.len(),
+        "the shortest cut lost part of the trace"
+    );
+}
+
+#[test]
+fn killed_process_leaves_every_event_readable() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("run.mcap");
+    let mut recorder = McapRecorder::create(&path).expect("create");
+    let written = synthetic::drive(&mut recorder, TICKS, DT_SECS, 1).expect("drive");
+    // No finish, no drop: as if the process was killed here.
+    std::mem::forget(recorder);
+    let run = read_trace(&path).expect("read");
+    assert!(!run.complete);
+    assert_eq!(
+        run.events, written,
+        "each event closes a chunk, so none is lost"
+    );
+}
+
+#[test]
+fn dropped_recorders_finish_their_files() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let mcap_path = dir.path().join("run.mcap");
+    let rrd_path = dir.path().join("run.rrd");
+    {
+        let mut mcap = McapRecorder::create(&mcap_path).expect("create");
+        let mut rerun = RerunRecorder::create(&rrd_path, "taskgram_test").expect("create");
+        synthetic::drive(&mut mcap, 50, DT_SECS, 1).expect("drive");
+        synthetic::drive(&mut rerun, 50, DT_SECS, 1).expect("drive");
+        // Dropped here without `finish`, as on an early return.
+    }
+    let run = read_trace(&mcap_path).expect("read");
+    assert!(run.complete);
+    let summary = run.summary.expect("the drop wrote a summary");
+    assert_eq!(summary.outcome, "aborted");
+    assert_eq!(summary.ticks, 49);
+    assert!(rrd_entities(&rrd_path).0.contains_key("/run/summary"));
+}
+
+#[test]
+fn finish_is_idempotent() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("run.mcap");
+    let mut recorder = McapRecorder::create(&path).expect("create");
+    synthetic::drive(&mut recorder, 20, DT_SECS, 1).expect("drive");
+    let summary = synthetic::summary(20, DT_SECS);
+    recorder.finish(&summary).expect("first finish");
+    recorder.finish(&summary).expect("second finish is a no-op");
+    assert!(
+        recorder.tick(&synthetic::sample(21, DT_SECS)).is_err(),
+        "no writing after finish"
+    );
+    drop(recorder);
+    assert_eq!(read_trace(&path).expect("read").summary, Some(summary));
+}
+
+/// Entity path → (archetype names, rows on the `tick` timeline) of the
+/// recording store; and whether a blueprint store was found.
+fn rrd_entities(path: &Path) -> (BTreeMap<String, (BTreeSet<String>, usize)>, bool) {
+    use re_log_encoding::DecoderApp;
+    use rerun::log::LogMsg;
+    let file = std::io::BufReader::new(std::fs::File::open(path).expect("open"));
+    let mut entities: BTreeMap<String, (BTreeSet<String>, usize)> = BTreeMap::new();
+    let mut blueprint = false;
+    for msg in DecoderApp::decode_eager(file).expect("an rrd file") {
+        match msg.expect("decodes") {
+            LogMsg::SetStoreInfo(info) => {
+                blueprint |= info.info.store_id.kind() == rerun::StoreKind::Blueprint;
+            }
+            LogMsg::ArrowMsg(store_id, arrow) => {
+                if store_id.kind() != rerun::StoreKind::Recording {
+                    continue;
+                }
+                let chunk = re_chunk::Chunk::from_arrow_msg(&arrow).expect("chunk");
+                let entry = entities.entry(chunk.entity_path().to_string()).or_default();
+                for descriptor in chunk.component_descriptors() {
+                    if let Some(archetype) = descriptor.archetype {
+                        entry.0.insert(archetype.short_name().to_owned());
+                    }
+                }
+                if chunk.timelines().keys().any(|t| t.as_str() == "tick") {
+                    entry.1 += chunk.num_rows();
+                }
+            }
+            LogMsg::BlueprintActivationCommand(_) => {}
+        }
+    }
+    (entities, blueprint)
+}
+
+#[test]
+fn rrd_decodes_and_holds_the_entities() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("run.rrd");
+    let mut recorder = RerunRecorder::create(&path, "taskgram_test").expect("create");
+    synthetic::drive(&mut recorder, TICKS, DT_SECS, 1).expect("drive");
+    recorder
+        .finish(&synthetic::summary(TICKS, DT_SECS))
+        .expect("finish");
+    drop(recorder);
+
+    let (entities, blueprint) = rrd_entities(&path);
+    assert!(blueprint, "the blueprint is in the file");
+    let has = |path: &str, archetype: &str| {
+        let (archetypes, _) = entities
+            .get(path)
+            .unwrap_or_else(|| panic!("no `{path}` in {:?}", entities.keys()));
+        assert!(
+            archetypes.contains(archetype),
+            "`{path}` has {archetypes:?}, not {archetype}"
+        );
+    };
+    has("/world", "ViewCoordinates");
+    has("/world/links/base_link", "Transform3D");
+    has("/world/links/base_link/shape_0", "Cylinders3D");
+    has("/world/links/upper_arm/shape_0", "Capsules3D");
+    has("/world/links/wrist/shape_0", "Ellipsoids3D");
+    has("/world/links/tool_link/shape_0", "Mesh3D");
+    has("/world/objects/table/shape_0", "Boxes3D");
+    has("/world/objects/ground/shape_0", "Boxes3D");
+    has("/world/tool", "Transform3D");
+    has("/world/tool/label", "Points3D");
+    has("/world/tool_path", "LineStrips3D");
+    has("/world/wrist_force", "Arrows3D");
+    has("/plots/force/z", "Scalars");
+    has("/plots/margin/G_Approach", "Scalars");
+    has("/plots/joints/joint_1", "Scalars");
+    has("/events", "TextLog");
+    has("/active_task", "StateChange");
+    has("/run/program", "TextDocument");
+    has("/run/files/arm.urdf", "TextDocument");
+    has("/run/summary", "TextDocument");
+    assert_eq!(
+        entities["/world/links/base_link"].1 as u64, TICKS,
+        "one transform per logged tick"
+    );
+    assert_eq!(entities["/world/tool"].1 as u64, TICKS);
+    assert_eq!(entities["/events"].1, 4, "every trace event");
+}
+
+#[test]
+fn spawn_viewer_explains_how_to_install_rerun() {
+    let error =
+        taskgram_record::rerun_sink::spawn_viewer_with_search_path(Path::new("run.rrd"), None)
+            .expect_err("no viewer on an empty search path");
+    let message = error.to_string();
+    assert!(
+        message.contains("pip install rerun-sdk==0.36.3"),
+        "{message}"
+    );
+}
