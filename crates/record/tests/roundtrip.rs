@@ -308,3 +308,24 @@ fn spawn_viewer_explains_how_to_install_rerun() {
         "{message}"
     );
 }
+
+#[test]
+fn both_sinks_fit_in_a_fanout() {
+    // `Fanout` holds `Box<dyn Recorder + Send>`: both sinks must be `Send`.
+    let dir = tempfile::tempdir().expect("tempdir");
+    let mut fanout = taskgram_record::Fanout::default();
+    fanout.sinks.push(Box::new(
+        McapRecorder::create(&dir.path().join("f.mcap")).expect("mcap"),
+    ));
+    fanout.sinks.push(Box::new(
+        RerunRecorder::create(&dir.path().join("f.rrd"), "taskgram_test").expect("rrd"),
+    ));
+    let written = synthetic::drive(&mut fanout, 40, DT_SECS, 1).expect("drive");
+    fanout
+        .finish(&synthetic::summary(40, DT_SECS))
+        .expect("finish");
+    assert_eq!(
+        read_trace(&dir.path().join("f.mcap")).expect("read").events,
+        written
+    );
+}
