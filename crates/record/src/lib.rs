@@ -27,16 +27,23 @@
 //!
 //! Time in recordings is always simulated time (from 0), never wall-clock.
 
+#[cfg(feature = "mcap")]
 pub mod mcap_sink;
 pub mod model;
+#[cfg(feature = "mcap")]
 pub mod proto;
+#[cfg(feature = "mcap")]
 pub mod read;
+#[cfg(feature = "rerun")]
 pub mod rerun_sink;
 pub mod synthetic;
 
+#[cfg(feature = "mcap")]
 pub use mcap_sink::McapRecorder;
 pub use model::*;
+#[cfg(feature = "mcap")]
 pub use read::{RecordedRun, read_trace};
+#[cfg(feature = "rerun")]
 pub use rerun_sink::{RerunRecorder, spawn_viewer};
 
 /// Why a recorder could not write, or a recording could not be read.
@@ -52,6 +59,7 @@ pub enum RecordError {
         #[source]
         source: std::io::Error,
     },
+    #[cfg(feature = "mcap")]
     #[error("MCAP file `{path}`: {source}")]
     Mcap {
         path: String,

@@ -77,3 +77,16 @@ pub fn program_error(
         count: diags.iter().filter(|d| d.is_error()).count(),
     }
 }
+
+/// Load a scenario, turning every problem into a message with its place.
+pub fn load_scenario(path: &Path, color: bool) -> Result<taskgram_exec::Scenario, InputError> {
+    use taskgram_exec::LoadError;
+    taskgram_exec::Scenario::load(path).map_err(|e| match e {
+        LoadError::Io { path, source } => InputError::Read { path, source },
+        LoadError::Diagnostics { file, diagnostics } => InputError::Program {
+            path: PathBuf::from(&file.name),
+            rendered: render_all(&diagnostics, &file, color),
+            count: diagnostics.iter().filter(|d| d.is_error()).count(),
+        },
+    })
+}

@@ -4,7 +4,7 @@ use clap::{Parser, Subcommand};
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use taskgram::commands::{analyse, check, traces};
+use taskgram::commands::{analyse, check, run as run_cmd, traces};
 use taskgram::{Format, InputError, exit, load_program};
 
 #[derive(Parser, Debug)]
@@ -21,6 +21,7 @@ them, and lists the outcome points: each distinct way the program can end.",
 taskgram traces scenarios/paper-fig1/fig1.task\n  \
 taskgram traces scenarios/examples/search.task --max-len 8 --format json\n  \
 taskgram check scenarios/paper-fig1/fig1.task --trace \"C_P G_P C_Q ¬I_Q\"\n  \
+taskgram run scenarios/paper-fig1/nominal.toml\n  \
 taskgram analyse scenarios/paper-fig1/fig1.task\n\n\
 Exit status: 0 ok / member; 1 not a member; 2 bad input (with file, line and column)."
 )]
@@ -77,6 +78,34 @@ Exit status: 0 member, 1 not a member, 2 bad input."
         trace_file: Option<PathBuf>,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
+    },
+    /// Run a scenario headless on the simulated arm: prints the realized
+    /// trace with times, the outcome, whether it is a member of the
+    /// predicted language and matches the scenario's expectation.
+    #[command(
+        after_help = "Examples:\n  taskgram run scenarios/paper-fig1/nominal.toml\n  \
+taskgram run scenarios/paper-fig1/nominal.toml --mcap run.mcap --rrd run.rrd --log-every 10\n\n\
+Open run.rrd with the rerun viewer (pip install rerun-sdk==0.36.3; `rerun run.rrd`), run.mcap with Foxglove.\n\
+Ctrl-C stops the run cleanly: the recordings are closed and the partial result printed.\n\n\
+Exit status: 0 when the trace is a member and matches the expectation, 1 otherwise, 2 bad input."
+    )]
+    Run {
+        /// The scenario file (.toml).
+        scenario: PathBuf,
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
+        /// Record the run to an MCAP file (Foxglove schemas; opens in Foxglove and rerun).
+        #[arg(long, value_name = "FILE")]
+        mcap: Option<PathBuf>,
+        /// Record the run to a rerun .rrd file.
+        #[arg(long, value_name = "FILE")]
+        rrd: Option<PathBuf>,
+        /// Start the rerun viewer on the .rrd file when the run ends.
+        #[arg(long, requires = "rrd")]
+        spawn: bool,
+        /// Record every N-th tick (trace events are always recorded).
+        #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+        log_every: u64,
     },
     /// Static analysis: warnings, whether the language is finite, and the
     /// outcome points with a shortest example trace for each.
@@ -175,6 +204,49 @@ fn run(command: Command, color: bool) -> Result<i32, InputError> {
             let member =
                 check::run(&loaded, &check::CheckConfig { trace, format }, &mut out).map_err(io)?;
             if member { exit::OK } else { exit::FAIL }
+        }
+        Command::Run {
+            scenario,
+            format,
+            mcap,
+            rrd,
+            spawn,
+            log_every,
+        } => {
+            let sc = taskgram::input::load_scenario(&scenario, color)?;
+            let _ = write!(
+                err,
+                "{}",
+                taskgram_language::render_all(&sc.warnings, &sc.program_source, color)
+            );
+            let cfg = run_cmd::RunConfig {
+                scenario,
+                format,
+                mcap,
+                rrd,
+                spawn,
+                log_every,
+            };
+            let mut recorder = run_cmd::recorders(&cfg)?;
+            let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+            let flag = stop.clone();
+            let _ =
+                ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::Relaxed));
+            let finished = run_cmd::execute(&sc, &mut recorder, cfg.log_every, Some(stop))?;
+            run_cmd::print(&sc, &finished, format, &mut out).map_err(io)?;
+            out.flush().map_err(io)?;
+            if cfg.spawn
+                && let Some(rrd) = &cfg.rrd
+            {
+                if let Err(e) = taskgram_record::spawn_viewer(rrd) {
+                    let _ = writeln!(err, "{e}");
+                }
+            }
+            if finished.report.passed() {
+                exit::OK
+            } else {
+                exit::FAIL
+            }
         }
         Command::Analyse { file, format } => {
             let loaded = load_program(&file, color)?;

@@ -2,4 +2,5 @@
 
 pub mod analyse;
 pub mod check;
+pub mod run;
 pub mod traces;

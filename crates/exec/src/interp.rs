@@ -1,0 +1,527 @@
+//! The grammar interpreter (spec Section 4): leftmost derivation of the
+//! main symbol; servos run until their goal or invariant decides; parallel
+//! branches advance in the same ticks, in branch order; conditionals are
+//! evaluated once; composite tasks monitor their inherited invariant.
+//!
+//! The interpreter is a tree of processes (one per parallel branch), each a
+//! stack of frames. Zero-time work (expanding nonterminals, starting
+//! servos, evaluating conditions) happens in [`Interp::advance`]; per-tick
+//! monitoring of goals and invariants in [`Interp::monitor`].
+
+use crate::eval::{Env, PredState, Sensed, eval};
+use crate::servo::{Command, Servo};
+use crate::vocab::Plans;
+use taskgram_language::{Element, NtId, Program, TaskId, TaskKind};
+use taskgram_record::EventKind;
+use taskgram_sim::Sim;
+
+/// One event of the realized trace, with the simulated time and tick of its detection.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TraceEvent {
+    /// As the trace language writes it: `C_P`, `G_P`, `¬I_P`, `¬G_T`, `σ`, `¬σ`.
+    pub label: String,
+    pub kind: EventKind,
+    /// The task or condition.
+    pub subject: String,
+    pub tick: u64,
+    pub time_secs: f64,
+    /// Which predicate decided, with its margin.
+    pub detail: String,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Status {
+    Running,
+    Succeeded,
+    Failed,
+}
+
+#[derive(Debug)]
+struct RunningServo {
+    task: TaskId,
+    servo: Servo,
+    started_secs: f64,
+    goal: PredState,
+    invariant: PredState,
+}
+
+#[derive(Debug)]
+enum Frame<'p> {
+    /// The main symbol, before anything ran.
+    Main,
+    Rest {
+        elems: &'p [Element],
+        pos: usize,
+    },
+    Servo(Box<RunningServo>),
+    Par(Vec<Proc<'p>>),
+    /// Composite task: everything above this frame runs inside it.
+    Composite {
+        task: TaskId,
+        started_secs: f64,
+        goal: PredState,
+        invariant: PredState,
+    },
+}
+
+#[derive(Debug)]
+struct Proc<'p> {
+    stack: Vec<Frame<'p>>,
+    status: Status,
+}
+
+impl<'p> Proc<'p> {
+    fn new(elems: &'p [Element]) -> Proc<'p> {
+        let mut stack = Vec::new();
+        if !elems.is_empty() {
+            stack.push(Frame::Rest { elems, pos: 0 });
+        }
+        Proc {
+            stack,
+            status: Status::Running,
+        }
+    }
+}
+
+/// A predicate sample for recording: (name, role, value, margin).
+pub type Monitored = (String, taskgram_record::PredicateRole, bool, f64);
+
+pub struct Interp<'p> {
+    program: &'p Program,
+    plans: &'p Plans,
+    root: Proc<'p>,
+    pub events: Vec<TraceEvent>,
+}
+
+impl std::fmt::Debug for Interp<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Interp")
+            .field("events", &self.events.len())
+            .finish()
+    }
+}
+
+struct Ctx<'a> {
+    sim: &'a Sim,
+    sensed: &'a Sensed,
+    events: &'a mut Vec<TraceEvent>,
+}
+
+impl Ctx<'_> {
+    fn emit(&mut self, label: String, kind: EventKind, subject: &str, detail: String) {
+        self.events.push(TraceEvent {
+            label,
+            kind,
+            subject: subject.to_string(),
+            tick: self.sensed.tick,
+            time_secs: self.sensed.time_secs,
+            detail,
+        });
+    }
+
+    fn env(&self, started_secs: f64) -> Env<'_> {
+        Env {
+            sensed: self.sensed,
+            sim: self.sim,
+            started_secs,
+        }
+    }
+}
+
+impl<'p> Interp<'p> {
+    pub fn new(program: &'p Program, plans: &'p Plans) -> Interp<'p> {
+        Interp {
+            program,
+            plans,
+            root: Proc {
+                stack: vec![Frame::Main],
+                status: Status::Running,
+            },
+            events: Vec::new(),
+        }
+    }
+
+    pub fn status(&self) -> Status {
+        self.root.status
+    }
+
+    /// Do all zero-time work: expand, start servos, evaluate conditions,
+    /// finish parallel strings and composites. Call once before the first
+    /// tick, and after every [`Interp::monitor`].
+    pub fn advance(&mut self, sim: &Sim, sensed: &Sensed) -> Status {
+        let mut ctx = Ctx {
+            sim,
+            sensed,
+            events: &mut self.events,
+        };
+        if self.root.status == Status::Running {
+            self.root.status = advance(self.program, self.plans, &mut self.root, &mut ctx);
+        }
+        self.root.status
+    }
+
+    /// Check every running composite's invariant (outermost first), then
+    /// every running servo's invariant and goal, in branch order.
+    pub fn monitor(
+        &mut self,
+        sim: &Sim,
+        sensed: &Sensed,
+        samples: Option<&mut Vec<Monitored>>,
+    ) -> Status {
+        let mut ctx = Ctx {
+            sim,
+            sensed,
+            events: &mut self.events,
+        };
+        let mut scratch = Vec::new();
+        let samples = samples.unwrap_or(&mut scratch);
+        if self.root.status == Status::Running {
+            self.root.status = monitor(self.program, self.plans, &mut self.root, &mut ctx, samples);
+        }
+        self.root.status
+    }
+
+    /// Commands of every running servo, in branch order, with the task.
+    pub fn commands(&self, sensed: &Sensed) -> Vec<(TaskId, Command)> {
+        let mut out = Vec::new();
+        collect_commands(&self.root, sensed, &mut out);
+        out
+    }
+
+    /// Running servos and composites with their start time and timeout:
+    /// (task, started_secs, timeout_secs).
+    pub fn running(&self) -> Vec<(TaskId, f64)> {
+        let mut out = Vec::new();
+        collect_running(&self.root, &mut out);
+        out
+    }
+}
+
+/// The alternative to take for nonterminal `n`: the first whose first
+/// servo is applicable now (its invariant holds); one that does not begin
+/// with a servo is always applicable; if none is, the first.
+fn choose<'p>(program: &'p Program, plans: &Plans, n: NtId, ctx: &Ctx<'_>) -> &'p [Element] {
+    let alts = &program.nonterminal(n).alts;
+    for alt in alts {
+        match alt.elements.first() {
+            Some(Element::Servo(t, _)) => {
+                let inv = &plans.task(*t).invariant;
+                let (ok, _) = eval(
+                    inv,
+                    &ctx.env(ctx.sensed.time_secs),
+                    &mut PredState::new(inv),
+                );
+                if ok {
+                    return &alt.elements;
+                }
+            }
+            _ => return &alt.elements,
+        }
+    }
+    alts.first().map(|a| a.elements.as_slice()).unwrap_or(&[])
+}
+
+fn label(program: &Program, prefix: &str, t: TaskId) -> String {
+    format!("{prefix}{}", program.task(t).name)
+}
+
+fn advance<'p>(
+    program: &'p Program,
+    plans: &'p Plans,
+    proc: &mut Proc<'p>,
+    ctx: &mut Ctx<'_>,
+) -> Status {
+    loop {
+        let Some(top) = proc.stack.last_mut() else {
+            return Status::Succeeded;
+        };
+        match top {
+            Frame::Rest { elems, pos } => {
+                let elems: &'p [Element] = elems;
+                let e = &elems[*pos];
+                *pos += 1;
+                if *pos == elems.len() {
+                    proc.stack.pop();
+                }
+                match e {
+                    Element::Nonterminal(n, _) => {
+                        let alt = choose(program, plans, *n, ctx);
+                        if !alt.is_empty() {
+                            proc.stack.push(Frame::Rest { elems: alt, pos: 0 });
+                        }
+                    }
+                    Element::Servo(t, _) => {
+                        if start_task(program, plans, proc, *t, ctx) == Status::Failed {
+                            return Status::Failed;
+                        }
+                    }
+                    Element::Conditional { cond, body, .. } => {
+                        let p = plans.condition(*cond);
+                        let (v, m) =
+                            eval(p, &ctx.env(ctx.sensed.time_secs), &mut PredState::new(p));
+                        let name = program.cond_name(*cond);
+                        if v {
+                            ctx.emit(
+                                name.clone(),
+                                EventKind::ConditionTrue,
+                                &name,
+                                format!("margin {m:.4}"),
+                            );
+                            if !body.elements.is_empty() {
+                                proc.stack.push(Frame::Rest {
+                                    elems: &body.elements,
+                                    pos: 0,
+                                });
+                            }
+                        } else {
+                            ctx.emit(
+                                format!("¬{name}"),
+                                EventKind::ConditionFalse,
+                                &name,
+                                format!("margin {m:.4}"),
+                            );
+                        }
+                    }
+                    Element::Parallel(branches, _) => {
+                        proc.stack.push(Frame::Par(
+                            branches.iter().map(|b| Proc::new(&b.elements)).collect(),
+                        ));
+                    }
+                }
+            }
+            Frame::Main => {
+                proc.stack.pop();
+                match program.main {
+                    taskgram_language::Main::Grammar(g) => {
+                        let alt = choose(program, plans, program.grammar(g).start, ctx);
+                        if !alt.is_empty() {
+                            proc.stack.push(Frame::Rest { elems: alt, pos: 0 });
+                        }
+                    }
+                    taskgram_language::Main::Task(t) => {
+                        if start_task(program, plans, proc, t, ctx) == Status::Failed {
+                            return Status::Failed;
+                        }
+                    }
+                }
+            }
+            Frame::Servo(_) => return Status::Running,
+            Frame::Par(branches) => {
+                for b in branches.iter_mut() {
+                    if b.status == Status::Running {
+                        b.status = advance(program, plans, b, ctx);
+                    }
+                }
+                if branches.iter().any(|b| b.status == Status::Running) {
+                    return Status::Running;
+                }
+                let failed = branches.iter().any(|b| b.status == Status::Failed);
+                proc.stack.pop();
+                if failed {
+                    return Status::Failed;
+                }
+            }
+            Frame::Composite {
+                task,
+                started_secs,
+                goal,
+                ..
+            } => {
+                let t = *task;
+                let plan = plans.task(t);
+                let (ok, m) = eval(&plan.goal, &ctx.env(*started_secs), goal);
+                let name = program.task(t).name.clone();
+                if ok {
+                    ctx.emit(
+                        label(program, "G_", t),
+                        EventKind::Goal,
+                        &name,
+                        format!("margin {m:.4}"),
+                    );
+                    proc.stack.pop();
+                } else {
+                    ctx.emit(
+                        label(program, "¬G_", t),
+                        EventKind::GoalFailed,
+                        &name,
+                        format!("grammar done, goal false (margin {m:.4})"),
+                    );
+                    return Status::Failed;
+                }
+            }
+        }
+    }
+}
+
+/// `C_t`: start a servo (checking at once whether its invariant is already
+/// false or its goal already true) or a composite's grammar.
+fn start_task<'p>(
+    program: &'p Program,
+    plans: &'p Plans,
+    proc: &mut Proc<'p>,
+    t: TaskId,
+    ctx: &mut Ctx<'_>,
+) -> Status {
+    let task = program.task(t);
+    let plan = plans.task(t);
+    let now = ctx.sensed.time_secs;
+    ctx.emit(
+        label(program, "C_", t),
+        EventKind::Start,
+        &task.name,
+        String::new(),
+    );
+    if let TaskKind::Composite(g) = &task.kind {
+        proc.stack.push(Frame::Composite {
+            task: t,
+            started_secs: now,
+            goal: PredState::new(&plan.goal),
+            invariant: PredState::new(&plan.invariant),
+        });
+        let alt = choose(program, plans, program.grammar(*g).start, ctx);
+        if !alt.is_empty() {
+            proc.stack.push(Frame::Rest { elems: alt, pos: 0 });
+        }
+        return Status::Running;
+    }
+    let mut inv = PredState::new(&plan.invariant);
+    let (ok, m) = eval(&plan.invariant, &ctx.env(now), &mut inv);
+    if !ok {
+        ctx.emit(
+            label(program, "¬I_", t),
+            EventKind::InvariantBroken,
+            &task.name,
+            format!("invariant false at start (margin {m:.4})"),
+        );
+        return Status::Failed;
+    }
+    let mut goal = PredState::new(&plan.goal);
+    let (done, m) = eval(&plan.goal, &ctx.env(now), &mut goal);
+    if done {
+        ctx.emit(
+            label(program, "G_", t),
+            EventKind::Goal,
+            &task.name,
+            format!("goal already held at start (margin {m:.4})"),
+        );
+        return Status::Running;
+    }
+    let Some(strategy) = &plan.strategy else {
+        return Status::Failed;
+    };
+    proc.stack.push(Frame::Servo(Box::new(RunningServo {
+        task: t,
+        servo: Servo::start(strategy, ctx.sensed),
+        started_secs: now,
+        goal,
+        invariant: inv,
+    })));
+    Status::Running
+}
+
+fn monitor<'p>(
+    program: &'p Program,
+    plans: &'p Plans,
+    proc: &mut Proc<'p>,
+    ctx: &mut Ctx<'_>,
+    samples: &mut Vec<Monitored>,
+) -> Status {
+    use taskgram_record::PredicateRole;
+    // Composites first, outermost first.
+    for frame in proc.stack.iter_mut() {
+        if let Frame::Composite {
+            task,
+            started_secs,
+            invariant,
+            ..
+        } = frame
+        {
+            let t = *task;
+            let plan = plans.task(t);
+            let (ok, m) = eval(&plan.invariant, &ctx.env(*started_secs), invariant);
+            samples.push((format!("I_{}", plan.name), PredicateRole::Invariant, ok, m));
+            if !ok {
+                let name = plan.name.clone();
+                ctx.emit(
+                    label(program, "¬I_", t),
+                    EventKind::InvariantBroken,
+                    &name,
+                    format!("inherited invariant broke (margin {m:.4})"),
+                );
+                return Status::Failed;
+            }
+        }
+    }
+    match proc.stack.last_mut() {
+        Some(Frame::Servo(s)) => {
+            let plan = plans.task(s.task);
+            let (ok, m) = eval(&plan.invariant, &ctx.env(s.started_secs), &mut s.invariant);
+            samples.push((format!("I_{}", plan.name), PredicateRole::Invariant, ok, m));
+            if !ok {
+                ctx.emit(
+                    label(program, "¬I_", s.task),
+                    EventKind::InvariantBroken,
+                    &plan.name,
+                    format!("invariant broke (margin {m:.4})"),
+                );
+                return Status::Failed;
+            }
+            let (done, m) = eval(&plan.goal, &ctx.env(s.started_secs), &mut s.goal);
+            samples.push((format!("G_{}", plan.name), PredicateRole::Goal, done, m));
+            if done {
+                ctx.emit(
+                    label(program, "G_", s.task),
+                    EventKind::Goal,
+                    &plan.name,
+                    format!("margin {m:.4}"),
+                );
+                proc.stack.pop();
+            }
+            Status::Running
+        }
+        Some(Frame::Par(branches)) => {
+            for b in branches.iter_mut() {
+                if b.status == Status::Running {
+                    b.status = monitor(program, plans, b, ctx, samples);
+                }
+            }
+            Status::Running
+        }
+        _ => Status::Running,
+    }
+}
+
+fn collect_commands(proc: &Proc<'_>, sensed: &Sensed, out: &mut Vec<(TaskId, Command)>) {
+    if proc.status != Status::Running {
+        return;
+    }
+    match proc.stack.last() {
+        Some(Frame::Servo(s)) => out.push((s.task, s.servo.command(sensed))),
+        Some(Frame::Par(bs)) => {
+            for b in bs {
+                collect_commands(b, sensed, out);
+            }
+        }
+        _ => {}
+    }
+}
+
+fn collect_running(proc: &Proc<'_>, out: &mut Vec<(TaskId, f64)>) {
+    if proc.status != Status::Running {
+        return;
+    }
+    for f in &proc.stack {
+        match f {
+            Frame::Composite {
+                task, started_secs, ..
+            } => out.push((*task, *started_secs)),
+            Frame::Servo(s) => out.push((s.task, s.started_secs)),
+            Frame::Par(bs) => {
+                for b in bs {
+                    collect_running(b, out);
+                }
+            }
+            Frame::Rest { .. } | Frame::Main => {}
+        }
+    }
+}

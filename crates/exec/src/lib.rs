@@ -1,0 +1,23 @@
+//! The executor: runs a task program against the simulated arm exactly as
+//! spec Section 4 describes. Control strategies ([`servo`]) step once per
+//! control tick and command the axes they own; goals, invariants and
+//! conditions ([`vocab`], [`eval`]) are evaluated every tick with their
+//! margins; the interpreter ([`interp`]) expands the grammar by leftmost
+//! derivation; [`run`] drives the loop, applies faults, detects timeouts and
+//! divergence, records the run through a [`taskgram_record::Recorder`], and
+//! checks the realized trace against the predicted language.
+//!
+//! Scenario files are described in [`scenario`]; the vocabulary in
+//! `docs/vocabulary.md`.
+
+pub mod conflicts;
+pub mod eval;
+pub mod interp;
+pub mod run;
+pub mod scenario;
+pub mod servo;
+pub mod vocab;
+
+pub use interp::TraceEvent;
+pub use run::{NoRecorder, RunEnd, RunOptions, RunReport, run};
+pub use scenario::{LoadError, Scenario};

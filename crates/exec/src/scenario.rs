@@ -1,0 +1,399 @@
+//! Scenario files (`scenarios/**/*.toml`): the program, the world (robot,
+//! objects, sensor), run limits, faults at given times, and the expected
+//! outcome. See `docs/scenarios.md` for the format.
+
+use serde::Deserialize;
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+use taskgram_language::{Diagnostic, Program, Source, Span};
+use taskgram_sim::{ObjectSpec, WorldSpec};
+use taskgram_traces::Analysis;
+
+use crate::vocab::{self, Plans};
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioFile {
+    /// Shown in reports; default: the file's stem.
+    #[serde(default)]
+    pub name: Option<String>,
+    #[serde(default)]
+    pub description: Option<String>,
+    /// The `.task` program, relative to the scenario file.
+    pub program: String,
+    pub world: WorldSpec,
+    #[serde(default)]
+    pub run: RunSpec,
+    #[serde(default)]
+    pub faults: Vec<Fault>,
+    #[serde(default)]
+    pub expect: Expect,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunSpec {
+    /// The run ends (nonterminating) after this much simulated time.
+    #[serde(default = "default_max_sim_secs")]
+    pub max_sim_secs: f64,
+}
+
+fn default_max_sim_secs() -> f64 {
+    30.0
+}
+
+impl Default for RunSpec {
+    fn default() -> Self {
+        RunSpec {
+            max_sim_secs: default_max_sim_secs(),
+        }
+    }
+}
+
+/// Something that happens to the world at a given simulated time.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Fault {
+    pub at_secs: f64,
+    #[serde(flatten)]
+    pub action: FaultAction,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum FaultAction {
+    /// The object disappears.
+    Remove { object: String },
+    /// The object is teleported.
+    Move {
+        object: String,
+        position: [f64; 3],
+        #[serde(default)]
+        rpy: [f64; 3],
+    },
+    /// A new object appears.
+    Add { object: ObjectSpec },
+    /// The gripper lets go of what it holds (it opens fully, instantly).
+    Detach,
+    /// A force pushes on the tool, world frame, for `duration_secs`.
+    Force {
+        force_n: [f64; 3],
+        duration_secs: f64,
+    },
+    /// The F/T sensor's offset becomes `bias` (sensor frame, N and N·m).
+    Bias { bias: [f64; 6] },
+}
+
+/// What the scenario expects: a whole trace, an outcome point, or an outcome.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Expect {
+    /// The exact realized trace, e.g. `"C_P G_P C_Q ¬I_Q"`.
+    #[serde(default)]
+    pub trace: Option<String>,
+    /// The outcome point, e.g. `"¬I_Q"`, `"C_R"` or `"success"`.
+    #[serde(default)]
+    pub point: Option<String>,
+    /// `success`, `failure` or `nonterminating`.
+    #[serde(default)]
+    pub outcome: Option<String>,
+}
+
+/// A scenario ready to run.
+#[derive(Debug)]
+pub struct Scenario {
+    pub path: PathBuf,
+    pub name: String,
+    pub file: ScenarioFile,
+    pub text: String,
+    pub program_path: PathBuf,
+    pub program_source: Source,
+    pub program: Program,
+    pub analysis: Analysis,
+    pub plans: Plans,
+    /// Warnings about the program.
+    pub warnings: Vec<Diagnostic>,
+}
+
+/// Why a scenario cannot run. `Diagnostics` are rendered by the caller
+/// against `source` (the file they point into).
+#[derive(Debug, thiserror::Error)]
+pub enum LoadError {
+    #[error("cannot read `{}`: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{} has errors", file.name)]
+    Diagnostics {
+        file: Source,
+        diagnostics: Vec<Diagnostic>,
+    },
+}
+
+impl LoadError {
+    fn at(source: &Source, span: Span, code: &'static str, msg: String) -> LoadError {
+        LoadError::Diagnostics {
+            file: source.clone(),
+            diagnostics: vec![Diagnostic::error(code, span, msg)],
+        }
+    }
+}
+
+/// The byte range of the value at `path` (table keys, array indices as
+/// numbers) in a TOML text, for errors that point into the scenario.
+pub fn span_of(text: &str, path: &[&str]) -> Option<Span> {
+    use toml::de::{DeTable, DeValue};
+    let root = DeTable::parse(text).ok()?;
+    let mut span = root.span();
+    let mut cur: Option<&DeValue<'_>> = None;
+    let mut table = Some(root.get_ref());
+    for key in path {
+        let next = if let Some(t) = table {
+            t.iter()
+                .find(|(k, _)| k.get_ref().as_ref() == *key)
+                .map(|(_, v)| v)
+        } else if let Some(DeValue::Array(a)) = cur {
+            key.parse::<usize>().ok().and_then(|i| a.get(i))
+        } else {
+            None
+        }?;
+        span = next.span();
+        cur = Some(next.get_ref());
+        table = match next.get_ref() {
+            DeValue::Table(t) => Some(t),
+            _ => None,
+        };
+    }
+    Some(Span::new(span.start, span.end))
+}
+
+impl Scenario {
+    pub fn load(path: &Path) -> Result<Scenario, LoadError> {
+        let text = std::fs::read_to_string(path).map_err(|source| LoadError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Scenario::from_text(path, text)
+    }
+
+    pub fn from_text(path: &Path, text: String) -> Result<Scenario, LoadError> {
+        let source = Source::new(path.display().to_string(), text.clone());
+        let file: ScenarioFile = toml::from_str(&text).map_err(|e| {
+            let span = e
+                .span()
+                .map(|r| Span::new(r.start, r.end))
+                .unwrap_or_default();
+            LoadError::at(&source, span, "E0400", e.message().trim().to_string())
+        })?;
+        let dir = path.parent().unwrap_or(Path::new("."));
+        validate(&file, &source)?;
+        let program_path = dir.join(&file.program);
+        let program_text = std::fs::read_to_string(&program_path).map_err(|e| {
+            let span = span_of(&text, &["program"]).unwrap_or_default();
+            LoadError::at(
+                &source,
+                span,
+                "E0401",
+                format!("cannot read program `{}`: {e}", program_path.display()),
+            )
+        })?;
+        let program_source = Source::new(program_path.display().to_string(), program_text);
+        let (program, analysis) =
+            taskgram_traces::analyse_source(&program_source.text).map_err(|diagnostics| {
+                LoadError::Diagnostics {
+                    file: program_source.clone(),
+                    diagnostics,
+                }
+            })?;
+        let mut objects: BTreeSet<String> =
+            file.world.objects.iter().map(|o| o.name.clone()).collect();
+        for f in &file.faults {
+            if let FaultAction::Add { object } = &f.action {
+                objects.insert(object.name.clone());
+            }
+        }
+        let plans =
+            vocab::compile(&program, &objects).map_err(|diagnostics| LoadError::Diagnostics {
+                file: program_source.clone(),
+                diagnostics,
+            })?;
+        if let Some(p) = &file.expect.point
+            && taskgram_traces::OutcomePoint::parse(&analysis.language, p).is_none()
+        {
+            let span = span_of(&text, &["expect", "point"]).unwrap_or_default();
+            return Err(LoadError::at(
+                &source,
+                span,
+                "E0414",
+                format!(
+                    "`{p}` is not an outcome point of the program (`taskgram analyse {}` lists them)",
+                    file.program
+                ),
+            ));
+        }
+        if let Some(t) = &file.expect.trace {
+            for e in taskgram_traces::split_events(t) {
+                if analysis.language.label(&e).is_none() {
+                    let span = span_of(&text, &["expect", "trace"]).unwrap_or_default();
+                    return Err(LoadError::at(
+                        &source,
+                        span,
+                        "E0415",
+                        format!("`{e}` is not an event of the program"),
+                    ));
+                }
+            }
+        }
+        let conflicts = crate::conflicts::check(&program, &plans);
+        if !conflicts.is_empty() {
+            return Err(LoadError::Diagnostics {
+                file: program_source,
+                diagnostics: conflicts,
+            });
+        }
+        let name = file.name.clone().unwrap_or_else(|| {
+            path.file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default()
+        });
+        let warnings = analysis.diagnostics.clone();
+        Ok(Scenario {
+            path: path.to_path_buf(),
+            name,
+            file,
+            text,
+            program_path,
+            program_source,
+            program,
+            analysis,
+            plans,
+            warnings,
+        })
+    }
+
+    pub fn dir(&self) -> &Path {
+        self.path.parent().unwrap_or(Path::new("."))
+    }
+}
+
+/// Values serde cannot check: names of objects, signs of times.
+fn validate(file: &ScenarioFile, source: &Source) -> Result<(), LoadError> {
+    let text = &source.text;
+    let mut diags = Vec::new();
+    let mut push = |path: &[&str], code, msg: String| {
+        let span = span_of(text, path).unwrap_or_default();
+        diags.push(Diagnostic::error(code, span, msg));
+    };
+    let w = &file.world;
+    if !(w.dt_secs.is_finite() && w.dt_secs > 0.0 && w.dt_secs <= 0.1) {
+        push(
+            &["world", "dt_secs"],
+            "E0410",
+            format!(
+                "`dt_secs` must be a positive time step of at most 0.1 s, not {}",
+                w.dt_secs
+            ),
+        );
+    }
+    if !(file.run.max_sim_secs.is_finite() && file.run.max_sim_secs > 0.0) {
+        push(
+            &["run", "max_sim_secs"],
+            "E0410",
+            format!(
+                "`max_sim_secs` must be positive, not {}",
+                file.run.max_sim_secs
+            ),
+        );
+    }
+    let mut names: BTreeSet<&str> = BTreeSet::new();
+    for (i, o) in w.objects.iter().enumerate() {
+        let idx = i.to_string();
+        if !names.insert(&o.name) {
+            push(
+                &["world", "objects", &idx, "name"],
+                "E0411",
+                format!("object `{}` is defined more than once", o.name),
+            );
+        }
+        if o.position.iter().chain(&o.rpy).any(|x| !x.is_finite()) {
+            push(
+                &["world", "objects", &idx],
+                "E0410",
+                format!(
+                    "object `{}` has a non-finite position or orientation",
+                    o.name
+                ),
+            );
+        }
+    }
+    let mut known: BTreeSet<String> = names.iter().map(|s| s.to_string()).collect();
+    for (i, f) in file.faults.iter().enumerate() {
+        let idx = i.to_string();
+        if !(f.at_secs.is_finite() && f.at_secs >= 0.0) {
+            push(
+                &["faults", &idx, "at_secs"],
+                "E0410",
+                format!("`at_secs` must be a time of at least 0, not {}", f.at_secs),
+            );
+        }
+        let object = match &f.action {
+            FaultAction::Remove { object } | FaultAction::Move { object, .. } => Some(object),
+            FaultAction::Add { object } => {
+                known.insert(object.name.clone());
+                None
+            }
+            FaultAction::Force {
+                duration_secs,
+                force_n,
+            } => {
+                if !(duration_secs.is_finite() && *duration_secs > 0.0)
+                    || force_n.iter().any(|x| !x.is_finite())
+                {
+                    push(
+                        &["faults", &idx],
+                        "E0410",
+                        "a force fault needs a finite `force_n` and a positive `duration_secs`"
+                            .into(),
+                    );
+                }
+                None
+            }
+            _ => None,
+        };
+        if let Some(o) = object
+            && !known.contains(o)
+        {
+            let names: Vec<&str> = known.iter().map(String::as_str).collect();
+            push(
+                &["faults", &idx, "object"],
+                "E0412",
+                format!("unknown object `{o}`; the world has: {}", names.join(", ")),
+            );
+        }
+    }
+    for (key, value) in [
+        ("point", &file.expect.point),
+        ("outcome", &file.expect.outcome),
+    ] {
+        if key == "outcome"
+            && let Some(v) = value
+            && taskgram_traces::Outcome::parse(v).is_none()
+        {
+            push(
+                &["expect", "outcome"],
+                "E0413",
+                format!("`outcome` must be success, failure or nonterminating, not `{v}`"),
+            );
+        }
+    }
+    if diags.is_empty() {
+        Ok(())
+    } else {
+        Err(LoadError::Diagnostics {
+            file: source.clone(),
+            diagnostics: diags,
+        })
+    }
+}
