@@ -4,7 +4,7 @@
 
 use crate::eval::Sensed;
 use crate::interp::{Interp, Monitored, Status, TraceEvent};
-use crate::scenario::{FaultAction, Scenario};
+use crate::scenario::{Fault, Scenario};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use taskgram_record::{self as rec, EventKind, Recorder};
@@ -127,11 +127,11 @@ pub fn run(
     let mut defect: Option<String> = None;
     let mut interp = Interp::new(&scenario.program, &scenario.plans);
     let max_sim_secs = scenario.file.run.max_sim_secs;
-    let mut faults: Vec<(f64, &FaultAction)> = scenario
+    let mut faults: Vec<(f64, &Fault)> = scenario
         .file
         .faults
         .iter()
-        .map(|f| (f.at_secs, &f.action))
+        .map(|f| (f.at_secs(), f))
         .collect();
     faults.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut next_fault = 0;
@@ -255,14 +255,15 @@ pub fn run(
         let mut fault_error = None;
         while next_fault < faults.len() && faults[next_fault].0 <= now + 0.5 * sim.dt_secs() {
             let r = match faults[next_fault].1 {
-                FaultAction::Remove { object } => sim.remove_object(object),
-                FaultAction::Move {
+                Fault::Remove { object, .. } => sim.remove_object(object),
+                Fault::Move {
                     object,
                     position,
                     rpy,
+                    ..
                 } => sim.move_object(object, *position, *rpy),
-                FaultAction::Add { object } => sim.add_object(object),
-                FaultAction::Detach => {
+                Fault::Add { object, .. } => sim.add_object(object),
+                Fault::Detach { .. } => {
                     released = true;
                     if sim.gripper_width().is_some() {
                         sim.command_gripper(1.0, 200.0)
@@ -270,14 +271,15 @@ pub fn run(
                         Ok(())
                     }
                 }
-                FaultAction::Force {
+                Fault::Force {
                     force_n,
                     duration_secs,
+                    ..
                 } => {
                     forces.push((now + duration_secs, Vector3::from(*force_n)));
                     Ok(())
                 }
-                FaultAction::Bias { bias } => {
+                Fault::Bias { bias, .. } => {
                     sim.set_sensor_bias(*bias);
                     Ok(())
                 }

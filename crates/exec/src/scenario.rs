@@ -50,38 +50,46 @@ impl Default for RunSpec {
     }
 }
 
-/// Something that happens to the world at a given simulated time.
+/// Something that happens to the world at a given simulated time
+/// (`at_secs`), written `[[faults]]` with a `kind`.
 #[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Fault {
-    pub at_secs: f64,
-    #[serde(flatten)]
-    pub action: FaultAction,
-}
-
-#[derive(Debug, Clone, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case")]
-pub enum FaultAction {
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Fault {
     /// The object disappears.
-    Remove { object: String },
+    Remove { at_secs: f64, object: String },
     /// The object is teleported.
     Move {
+        at_secs: f64,
         object: String,
         position: [f64; 3],
         #[serde(default)]
         rpy: [f64; 3],
     },
     /// A new object appears.
-    Add { object: ObjectSpec },
-    /// The gripper lets go of what it holds (it opens fully, instantly).
-    Detach,
+    Add { at_secs: f64, object: ObjectSpec },
+    /// The gripper lets go of what it holds: it opens, whatever the servos command.
+    Detach { at_secs: f64 },
     /// A force pushes on the tool, world frame, for `duration_secs`.
     Force {
+        at_secs: f64,
         force_n: [f64; 3],
         duration_secs: f64,
     },
     /// The F/T sensor's offset becomes `bias` (sensor frame, N and N·m).
-    Bias { bias: [f64; 6] },
+    Bias { at_secs: f64, bias: [f64; 6] },
+}
+
+impl Fault {
+    pub fn at_secs(&self) -> f64 {
+        match self {
+            Fault::Remove { at_secs, .. }
+            | Fault::Move { at_secs, .. }
+            | Fault::Add { at_secs, .. }
+            | Fault::Detach { at_secs }
+            | Fault::Force { at_secs, .. }
+            | Fault::Bias { at_secs, .. } => *at_secs,
+        }
+    }
 }
 
 /// What the scenario expects: a whole trace, an outcome point, or an outcome.
@@ -210,7 +218,7 @@ impl Scenario {
         let mut objects: BTreeSet<String> =
             file.world.objects.iter().map(|o| o.name.clone()).collect();
         for f in &file.faults {
-            if let FaultAction::Add { object } = &f.action {
+            if let Fault::Add { object, .. } = f {
                 objects.insert(object.name.clone());
             }
         }
@@ -331,22 +339,26 @@ fn validate(file: &ScenarioFile, source: &Source) -> Result<(), LoadError> {
     let mut known: BTreeSet<String> = names.iter().map(|s| s.to_string()).collect();
     for (i, f) in file.faults.iter().enumerate() {
         let idx = i.to_string();
-        if !(f.at_secs.is_finite() && f.at_secs >= 0.0) {
+        if !(f.at_secs().is_finite() && f.at_secs() >= 0.0) {
             push(
                 &["faults", &idx, "at_secs"],
                 "E0410",
-                format!("`at_secs` must be a time of at least 0, not {}", f.at_secs),
+                format!(
+                    "`at_secs` must be a time of at least 0, not {}",
+                    f.at_secs()
+                ),
             );
         }
-        let object = match &f.action {
-            FaultAction::Remove { object } | FaultAction::Move { object, .. } => Some(object),
-            FaultAction::Add { object } => {
+        let object = match f {
+            Fault::Remove { object, .. } | Fault::Move { object, .. } => Some(object),
+            Fault::Add { object, .. } => {
                 known.insert(object.name.clone());
                 None
             }
-            FaultAction::Force {
+            Fault::Force {
                 duration_secs,
                 force_n,
+                ..
             } => {
                 if !(duration_secs.is_finite() && *duration_secs > 0.0)
                     || force_n.iter().any(|x| !x.is_finite())
