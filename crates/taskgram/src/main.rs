@@ -4,7 +4,7 @@ use clap::{Parser, Subcommand};
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use taskgram::commands::{analyse, check, run as run_cmd, traces};
+use taskgram::commands::{analyse, check, run as run_cmd, trace as trace_cmd, traces};
 use taskgram::{Format, InputError, exit, load_program};
 
 #[derive(Parser, Debug)]
@@ -63,15 +63,19 @@ Examples:\n  taskgram check fig1.task --trace \"C_P G_P C_Q\"\n  taskgram check 
 Exit status: 0 member, 1 not a member, 2 bad input."
     )]
     Check {
-        /// The .task file.
-        file: PathBuf,
+        /// The .task file (not with --recording, which holds its program).
+        #[arg(required_unless_present = "recording")]
+        file: Option<PathBuf>,
         /// The trace, e.g. "C_P G_P C_Q ¬I_Q".
         #[arg(
             long,
-            conflicts_with = "trace_file",
-            required_unless_present = "trace_file"
+            conflicts_with_all = ["trace_file", "recording"],
+            required_unless_present_any = ["trace_file", "recording"]
         )]
         trace: Option<String>,
+        /// Check the trace recorded in an MCAP file against the program stored in it.
+        #[arg(long, value_name = "RECORDING.mcap", conflicts_with_all = ["trace_file", "file"])]
+        recording: Option<PathBuf>,
         /// A file holding the trace: events separated by whitespace, or JSON
         /// with an `events` array (as `taskgram run --format json` prints).
         #[arg(long, value_name = "FILE")]
@@ -106,6 +110,16 @@ Exit status: 0 when the trace is a member and matches the expectation, 1 otherwi
         /// Record every N-th tick (trace events are always recorded).
         #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
         log_every: u64,
+    },
+    /// The realized trace recovered from an MCAP recording alone.
+    #[command(
+        after_help = "Example:\n  taskgram run scenarios/paper-fig1/nominal.toml --mcap run.mcap\n  taskgram trace run.mcap\n  taskgram check --recording run.mcap"
+    )]
+    Trace {
+        /// The MCAP file written by `taskgram run --mcap`.
+        recording: PathBuf,
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
     },
     /// Static analysis: warnings, whether the language is finite, and the
     /// outcome points with a shortest example trace for each.
@@ -183,11 +197,35 @@ fn run(command: Command, color: bool) -> Result<i32, InputError> {
             exit::OK
         }
         Command::Check {
+            recording: Some(rec),
+            format,
+            ..
+        } => {
+            let run = trace_cmd::read(&rec)?;
+            let loaded = trace_cmd::program(&rec, &run, color)?;
+            let trace = trace_cmd::events(&run)
+                .iter()
+                .map(|e| e.label.clone())
+                .collect();
+            let member =
+                check::run(&loaded, &check::CheckConfig { trace, format }, &mut out).map_err(io)?;
+            if member { exit::OK } else { exit::FAIL }
+        }
+        Command::Trace { recording, format } => {
+            let run = trace_cmd::read(&recording)?;
+            trace_cmd::print(&recording, &run, format, &mut out).map_err(io)?;
+            exit::OK
+        }
+        Command::Check {
             file,
             trace,
             trace_file,
             format,
+            ..
         } => {
+            let Some(file) = file else {
+                return Err(InputError::Other("give the program's .task file".into()));
+            };
             let loaded = load_program(&file, color)?;
             let _ = write!(err, "{}", loaded.warnings(color));
             let trace = match (trace, trace_file) {

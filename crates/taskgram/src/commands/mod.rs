@@ -3,4 +3,5 @@
 pub mod analyse;
 pub mod check;
 pub mod run;
+pub mod trace;
 pub mod traces;
