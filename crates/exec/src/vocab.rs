@@ -44,6 +44,7 @@ pub enum AxisLaw {
 }
 
 #[derive(Debug, Clone, PartialEq)]
+#[allow(clippy::large_enum_variant)] // one per task, built once
 pub enum Strategy {
     /// Per-axis laws on x, y, z, rx, ry, rz; `None` leaves an axis to others
     /// (and, when nobody commands it, it is held).

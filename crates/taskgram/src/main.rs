@@ -275,10 +275,9 @@ fn run(command: Command, color: bool) -> Result<i32, InputError> {
             out.flush().map_err(io)?;
             if cfg.spawn
                 && let Some(rrd) = &cfg.rrd
+                && let Err(e) = taskgram_record::spawn_viewer(rrd)
             {
-                if let Err(e) = taskgram_record::spawn_viewer(rrd) {
-                    let _ = writeln!(err, "{e}");
-                }
+                let _ = writeln!(err, "{e}");
             }
             if finished.report.passed() {
                 exit::OK

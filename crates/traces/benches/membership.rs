@@ -51,7 +51,11 @@ fn generated(n: usize) -> String {
     }
     src.push_str("grammar g {\n  start n0\n");
     for i in 0..n {
-        let next = if i + 1 < n { format!(" n{}", i + 1) } else { String::new() };
+        let next = if i + 1 < n {
+            format!(" n{}", i + 1)
+        } else {
+            String::new()
+        };
         src.push_str(&format!(
             "  n{i} -> C_T{i}{next} | (C_U{i}, C_T{i}){next} | (c <> C_U{i}){next}\n"
         ));
@@ -61,7 +65,10 @@ fn generated(n: usize) -> String {
 }
 
 fn generated_trace(n: usize) -> String {
-    (0..n).map(|i| format!("C_T{i} G_T{i}")).collect::<Vec<_>>().join(" ")
+    (0..n)
+        .map(|i| format!("C_T{i} G_T{i}"))
+        .collect::<Vec<_>>()
+        .join(" ")
 }
 
 fn bench_membership(c: &mut Criterion) {
@@ -72,7 +79,11 @@ fn bench_membership(c: &mut Criterion) {
     ] {
         let (_, a) = analyse_source(src).unwrap();
         for events in [100, 1_000, 10_000] {
-            let trace: Vec<_> = a.parse_trace(&make(events)).into_iter().map(|(_, l)| l).collect();
+            let trace: Vec<_> = a
+                .parse_trace(&make(events))
+                .into_iter()
+                .map(|(_, l)| l)
+                .collect();
             assert!(
                 matches!(check(&a.language, &trace), Membership::Member(_)),
                 "{name} {events}"
@@ -93,7 +104,11 @@ fn bench_membership(c: &mut Criterion) {
             b.iter(|| analyse_source(black_box(s)).unwrap())
         });
         let (_, a) = analyse_source(&src).unwrap();
-        let trace: Vec<_> = a.parse_trace(&generated_trace(n)).into_iter().map(|(_, l)| l).collect();
+        let trace: Vec<_> = a
+            .parse_trace(&generated_trace(n))
+            .into_iter()
+            .map(|(_, l)| l)
+            .collect();
         assert!(matches!(check(&a.language, &trace), Membership::Member(_)));
         group.bench_with_input(BenchmarkId::new("check", n), &trace, |b, t| {
             b.iter(|| check(black_box(&a.language), black_box(t)))
