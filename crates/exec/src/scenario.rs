@@ -28,6 +28,11 @@ pub struct ScenarioFile {
     pub faults: Vec<Fault>,
     #[serde(default)]
     pub expect: Expect,
+    /// Parameters to vary, expanded into runs by `taskgram test` (see
+    /// `docs/testing.md`). A single run (`taskgram run`) uses the values
+    /// written in the rest of the file and ignores this table.
+    #[serde(default)]
+    pub sweep: Option<toml::Table>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
