@@ -80,13 +80,27 @@ pub fn program_error(
 
 /// Load a scenario, turning every problem into a message with its place.
 pub fn load_scenario(path: &Path, color: bool) -> Result<taskgram_exec::Scenario, InputError> {
+    taskgram_exec::Scenario::load(path).map_err(|e| scenario_error(e, color))
+}
+
+/// Load a scenario from its text (a point of a sweep); `path` places it,
+/// for the files it names and for messages.
+pub fn load_scenario_text(
+    path: &Path,
+    text: String,
+    color: bool,
+) -> Result<taskgram_exec::Scenario, InputError> {
+    taskgram_exec::Scenario::from_text(path, text).map_err(|e| scenario_error(e, color))
+}
+
+fn scenario_error(e: taskgram_exec::LoadError, color: bool) -> InputError {
     use taskgram_exec::LoadError;
-    taskgram_exec::Scenario::load(path).map_err(|e| match e {
+    match e {
         LoadError::Io { path, source } => InputError::Read { path, source },
         LoadError::Diagnostics { file, diagnostics } => InputError::Program {
             path: PathBuf::from(&file.name),
             rendered: render_all(&diagnostics, &file, color),
             count: diagnostics.iter().filter(|d| d.is_error()).count(),
         },
-    })
+    }
 }

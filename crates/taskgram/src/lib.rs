@@ -4,6 +4,8 @@
 
 pub mod commands;
 pub mod input;
+pub mod suite;
+pub mod sweep;
 
 pub use input::{InputError, load_program};
 

@@ -4,7 +4,7 @@ use clap::{Parser, Subcommand};
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use taskgram::commands::{analyse, check, run as run_cmd, trace as trace_cmd, traces};
+use taskgram::commands::{analyse, check, run as run_cmd, test, trace as trace_cmd, traces};
 use taskgram::{Format, InputError, exit, load_program};
 
 #[derive(Parser, Debug)]
@@ -128,6 +128,14 @@ Exit status: 0 when the trace is a member and matches the expectation, 1 otherwi
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },
+    /// Run a suite of scenarios in parallel (sweeps expanded): each run's
+    /// trace, membership, expectation and outcome point, and the trace
+    /// coverage of each program.
+    #[command(after_help = test::TEST_HELP)]
+    Test(test::TestArgs),
+    /// Merge the JSON reports of shards (`taskgram test --shard i/n
+    /// --output FILE`) into the report of the whole suite.
+    Merge(test::MergeArgs),
 }
 
 fn main() -> ExitCode {
@@ -291,6 +299,8 @@ fn run(command: Command, color: bool) -> Result<i32, InputError> {
             analyse::run(&loaded, format, &mut out).map_err(io)?;
             exit::OK
         }
+        Command::Test(args) => test::main(&args, &mut out)?,
+        Command::Merge(args) => test::merge_main(&args, &mut out)?,
     };
     out.flush().map_err(io)?;
     Ok(code)

@@ -3,5 +3,6 @@
 pub mod analyse;
 pub mod check;
 pub mod run;
+pub mod test;
 pub mod trace;
 pub mod traces;

@@ -57,7 +57,7 @@ pub fn execute(
     })
 }
 
-fn end_text(end: &RunEnd) -> String {
+pub fn end_text(end: &RunEnd) -> String {
     match end {
         RunEnd::Finished(o) => format!("the grammar finished: {o}"),
         RunEnd::Timeout {

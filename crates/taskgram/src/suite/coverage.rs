@@ -1,0 +1,189 @@
+//! Trace coverage of a program by a suite: which of its outcome points, and
+//! for a finite language which of its predicted traces, some run realized.
+//! What was never realized is listed with a shortest example, so the user
+//! knows which fault scenario to write next.
+
+use super::ScenarioResult;
+use crate::commands::traces::{POINT_SEARCH_LEN, POINT_SEARCH_NODES};
+use crate::input::{InputError, load_program};
+use serde::{Deserialize, Serialize};
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::Path;
+use taskgram_traces::{Enumerator, OutcomePoint};
+
+/// A finite language with more traces than this is covered by outcome
+/// points only (its `traces` is `None`, as for an infinite one).
+pub const MAX_TRACES: usize = 100_000;
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Coverage {
+    pub program: String,
+    pub main: String,
+    pub finite: bool,
+    /// Runs of this program in the report (members or not).
+    pub runs: usize,
+    pub outcome_points: PointCoverage,
+    /// `None` when the language is infinite (or too large to list).
+    pub traces: Option<TraceCoverage>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PointCoverage {
+    pub predicted: usize,
+    pub realized: usize,
+    /// Every predicted point, in the program's order, with how many member
+    /// runs ended there.
+    pub points: Vec<PointRuns>,
+    pub missing: Vec<MissingPoint>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PointRuns {
+    pub point: String,
+    pub outcome: String,
+    pub runs: usize,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MissingPoint {
+    pub point: String,
+    pub outcome: String,
+    /// A shortest trace that ends there (`None` if the search gave up).
+    pub example: Option<Vec<String>>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TraceCoverage {
+    pub predicted: usize,
+    pub realized: usize,
+    /// The traces never realized, shortest first.
+    pub missing: Vec<MissingTrace>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MissingTrace {
+    pub events: Vec<String>,
+    pub outcome: String,
+    pub point: String,
+}
+
+/// Coverage of each program (normalized paths, in order) by the results.
+/// Only member runs realize anything: a trace outside the language covers
+/// nothing of it.
+pub fn compute(
+    programs: &[String],
+    results: &[ScenarioResult],
+) -> Result<Vec<Coverage>, InputError> {
+    programs
+        .iter()
+        .map(|p| {
+            let runs: Vec<&ScenarioResult> = results
+                .iter()
+                .filter(|r| r.program.as_deref() == Some(p.as_str()))
+                .collect();
+            of_program(p, &runs)
+        })
+        .collect()
+}
+
+fn of_program(path: &str, runs: &[&ScenarioResult]) -> Result<Coverage, InputError> {
+    let loaded = load_program(Path::new(path), false)?;
+    let a = &loaded.analysis;
+    let lang = &a.language;
+    let members: Vec<&&ScenarioResult> = runs.iter().filter(|r| r.member).collect();
+    let mut point_runs: BTreeMap<&str, usize> = BTreeMap::new();
+    for r in &members {
+        if let Some(p) = &r.point {
+            *point_runs.entry(p.as_str()).or_default() += 1;
+        }
+    }
+    let points: Vec<PointRuns> = a
+        .points
+        .iter()
+        .map(|p| {
+            let name = p.name(lang);
+            PointRuns {
+                runs: point_runs.get(name.as_str()).copied().unwrap_or(0),
+                point: name,
+                outcome: p.outcome().as_str().into(),
+            }
+        })
+        .collect();
+    let unrealized: Vec<OutcomePoint> = a
+        .points
+        .iter()
+        .zip(&points)
+        .filter(|(_, c)| c.runs == 0)
+        .map(|(p, _)| *p)
+        .collect();
+    let examples = taskgram_traces::points::shortest_examples(
+        lang,
+        &unrealized,
+        POINT_SEARCH_LEN,
+        POINT_SEARCH_NODES,
+    );
+    let missing_points = examples
+        .into_iter()
+        .map(|(p, ex)| MissingPoint {
+            point: p.name(lang),
+            outcome: p.outcome().as_str().into(),
+            example: ex.map(|w| w.iter().map(|l| lang.name(*l).to_string()).collect()),
+        })
+        .collect();
+    let outcome_points = PointCoverage {
+        predicted: points.len(),
+        realized: points.iter().filter(|p| p.runs > 0).count(),
+        points,
+        missing: missing_points,
+    };
+
+    let traces = if a.facts.finite {
+        let realized: BTreeSet<(Vec<String>, String)> = members
+            .iter()
+            .filter_map(|r| {
+                let o = r.outcome.clone()?;
+                Some((r.events.iter().map(|e| e.event.clone()).collect(), o))
+            })
+            .collect();
+        let mut predicted = 0usize;
+        let mut hit = 0usize;
+        let mut missing = Vec::new();
+        let mut too_many = false;
+        for (w, o) in Enumerator::new(lang, usize::MAX) {
+            predicted += 1;
+            if predicted > MAX_TRACES {
+                too_many = true;
+                break;
+            }
+            let events: Vec<String> = w.iter().map(|l| lang.name(*l).to_string()).collect();
+            let key = (events, o.as_str().to_string());
+            if realized.contains(&key) {
+                hit += 1;
+            } else {
+                missing.push(MissingTrace {
+                    point: OutcomePoint::of_trace(lang, &w, o).name(lang),
+                    events: key.0,
+                    outcome: key.1,
+                });
+            }
+        }
+        missing.sort_by(|a, b| {
+            (a.events.len(), &a.events, &a.outcome).cmp(&(b.events.len(), &b.events, &b.outcome))
+        });
+        (!too_many).then_some(TraceCoverage {
+            predicted,
+            realized: hit,
+            missing,
+        })
+    } else {
+        None
+    };
+    Ok(Coverage {
+        program: path.to_string(),
+        main: lang.main_name.clone(),
+        finite: a.facts.finite,
+        runs: runs.len(),
+        outcome_points,
+        traces,
+    })
+}
