@@ -143,7 +143,7 @@ pub fn parse(text: &str, table: &Table) -> Result<Option<Sweep>, Vec<Diagnostic>
     let runs = params
         .iter()
         .try_fold(1usize, |n, p| n.checked_mul(p.values.len()));
-    if !runs.is_some_and(|n| n <= MAX_RUNS_PER_FILE) {
+    if runs.is_none_or(|n| n > MAX_RUNS_PER_FILE) {
         diags.push(Diagnostic::error(
             "E0424",
             place(&[]),

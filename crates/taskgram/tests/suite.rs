@@ -3,7 +3,6 @@
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use std::sync::OnceLock;
 use taskgram::suite::{self, ScenarioResult, SuiteConfig, TestReport};
 
 fn root() -> PathBuf {
@@ -18,12 +17,6 @@ fn suite_of(paths: &[&str], shard: Option<&str>, repeat: usize) -> TestReport {
         shard: shard.map(|s| s.parse().unwrap()),
     };
     suite::run_suite(&cfg, None, &|_| {}).unwrap_or_else(|e| panic!("{e}"))
-}
-
-/// The bundled suite, run once for every test that reads it.
-fn bundled() -> &'static TestReport {
-    static REPORT: OnceLock<TestReport> = OnceLock::new();
-    REPORT.get_or_init(|| suite_of(&["scenarios"], None, 1))
 }
 
 fn describe(r: &ScenarioResult) -> String {
@@ -49,7 +42,7 @@ fn fig1(report: &TestReport) -> &suite::Coverage {
 
 #[test]
 fn every_bundled_scenario_passes_and_figure_1_is_covered() {
-    let report = bundled();
+    let report = suite_of(&["scenarios"], None, 1);
     let failed: Vec<String> = report
         .scenarios
         .iter()
@@ -62,7 +55,7 @@ fn every_bundled_scenario_passes_and_figure_1_is_covered() {
         failed.join("\n")
     );
     assert_eq!(report.exit_code(), 0);
-    let c = fig1(report);
+    let c = fig1(&report);
     let traces = c.traces.as_ref().expect("figure 1 has a finite language");
     assert_eq!(
         (traces.realized, traces.predicted),
@@ -78,31 +71,20 @@ fn every_bundled_scenario_passes_and_figure_1_is_covered() {
 
 #[test]
 fn leaving_out_one_fault_scenario_names_exactly_its_trace_and_point() {
-    let report = bundled();
-    // Leave out the run that realized `C_P G_P C_Q ¬I_Q` and report again
-    // (coverage is a function of the runs alone, as `taskgram merge` uses it).
-    let left_out = report
-        .scenarios
-        .iter()
-        .find(|r| r.trace() == "C_P G_P C_Q ¬I_Q")
-        .expect("a bundled scenario realizes ¬I_Q");
-    let rest: Vec<ScenarioResult> = report
-        .scenarios
-        .iter()
-        .filter(|r| r.index != left_out.index)
-        .cloned()
+    // Every figure-1 scenario but the one that breaks Q's invariant.
+    let dir = root().join("scenarios/paper-fig1");
+    let mut files: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".toml") && n != "q-push.toml")
+        .map(|n| format!("scenarios/paper-fig1/{n}"))
         .collect();
-    let programs: Vec<String> = report.coverage.iter().map(|c| c.program.clone()).collect();
-    let without = TestReport::assemble(
-        None,
-        report.total_runs,
-        report.expansion.clone(),
-        rest,
-        &programs,
-        &[],
-    )
-    .unwrap();
-    let c = fig1(&without);
+    files.sort();
+    assert_eq!(files.len(), 6, "{files:?}");
+    let paths: Vec<&str> = files.iter().map(String::as_str).collect();
+    let report = suite_of(&paths, None, 1);
+    assert!(report.scenarios.iter().all(|r| r.passed));
+    let c = fig1(&report);
     let t = c.traces.as_ref().unwrap();
     assert_eq!((t.realized, t.predicted), (6, 7));
     assert_eq!(t.missing.len(), 1);
@@ -110,6 +92,7 @@ fn leaving_out_one_fault_scenario_names_exactly_its_trace_and_point() {
     assert_eq!(t.missing[0].point, "¬I_Q");
     assert_eq!(t.missing[0].outcome, "failure");
     let p = &c.outcome_points;
+    assert_eq!((p.realized, p.predicted), (6, 7));
     assert_eq!(p.missing.len(), 1);
     assert_eq!(p.missing[0].point, "¬I_Q");
     assert_eq!(

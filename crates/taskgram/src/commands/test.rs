@@ -578,7 +578,7 @@ pub fn write_junit(report: &TestReport, out: &mut dyn Write) -> io::Result<()> {
                 )?;
             }
             let mut sys = Vec::new();
-            if !r.params.is_none() {
+            if r.params.is_some() {
                 sys.push(params_text(r));
             }
             if r.end != "error" {
