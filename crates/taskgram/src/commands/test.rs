@@ -316,6 +316,13 @@ pub fn write_text(report: &TestReport, footer: &str, out: &mut dyn Write) -> io:
         .max()
         .unwrap_or(0)
         .min(60);
+    let pw = report
+        .scenarios
+        .iter()
+        .filter_map(|s| s.point.as_ref().map(|p| p.chars().count()))
+        .max()
+        .unwrap_or(1)
+        .clamp(7, 20);
     let big_sweeps: Vec<&str> = report
         .sweeps
         .iter()
@@ -328,7 +335,7 @@ pub fn write_text(report: &TestReport, footer: &str, out: &mut dyn Write) -> io:
         }
         let point = r.point.as_deref().unwrap_or("-");
         let line = format!(
-            "{:<5}  {:<width$}  {point:<10}  {}",
+            "{:<5}  {:<width$}  {point:<pw$}  {}",
             status(r),
             r.run,
             r.trace()
