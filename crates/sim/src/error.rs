@@ -26,6 +26,18 @@ pub enum SimError {
         /// The parser's message.
         message: String,
     },
+    /// The URDF parses but is not a robot the simulator can build: links in a cycle, a link
+    /// with two parent joints, a mass or inertia that is negative, zero or not finite.
+    #[error("{}: {element}: {message}", path.display())]
+    UrdfInvalid {
+        /// The URDF file.
+        path: PathBuf,
+        /// The element at fault, as the user would search for it: ``link `arm` ``,
+        /// ``joint `j3` ``.
+        element: String,
+        /// What is wrong with it.
+        message: String,
+    },
     /// A `<mesh filename=...>` of a link's `<collision>` names a file that does not exist.
     #[error(
         "{}: link `{link_name}`: mesh `{uri}` not found at {} (searched: {searched})",

@@ -58,7 +58,8 @@ pub(crate) fn load(
     Ok(ResolvedUrdf { path, robot })
 }
 
-/// urdf-rs accepts joints naming links that do not exist; the converter would then panic.
+/// What urdf-rs accepts but the simulator cannot build: joints naming links that do not exist
+/// (the converter would panic), links that are not a tree, impossible masses and inertias.
 fn check_tree(path: &Path, robot: &Robot) -> Result<(), SimError> {
     let names: BTreeSet<&str> = robot.links.iter().map(|l| l.name.as_str()).collect();
     for joint in &robot.joints {
@@ -68,6 +69,76 @@ fn check_tree(path: &Path, robot: &Robot) -> Result<(), SimError> {
                     path: path.to_path_buf(),
                     message: format!("joint `{}` refers to unknown link `{link}`", joint.name),
                 });
+            }
+        }
+    }
+    let invalid = |element: String, message: String| SimError::UrdfInvalid {
+        path: path.to_path_buf(),
+        element,
+        message,
+    };
+    // Every link has at most one parent joint, and following parents ends at a root: the
+    // later passes (chains, frames, the converter) walk the tree and would loop forever.
+    let mut parent_joint: BTreeMap<&str, &urdf_rs::Joint> = BTreeMap::new();
+    for joint in &robot.joints {
+        if let Some(first) = parent_joint.insert(joint.child.link.as_str(), joint) {
+            return Err(invalid(
+                format!("link `{}`", joint.child.link),
+                format!(
+                    "has two parent joints, `{}` and `{}`; a URDF robot is a tree",
+                    first.name, joint.name
+                ),
+            ));
+        }
+    }
+    for joint in &robot.joints {
+        // Walk up from the joint; coming back to it means its links form a loop.
+        let mut links = vec![joint.child.link.as_str(), joint.parent.link.as_str()];
+        while let Some(up) = parent_joint.get(links[links.len() - 1]) {
+            if up.name == joint.name {
+                links.reverse();
+                let names: Vec<String> = links.iter().map(|l| format!("`{l}`")).collect();
+                return Err(invalid(
+                    format!("joint `{}`", joint.name),
+                    format!(
+                        "closes a cycle of links {}; a URDF robot is a tree",
+                        names.join(" → ")
+                    ),
+                ));
+            }
+            if links.len() > robot.joints.len() + 1 {
+                break; // a cycle above this joint, reported from one of its own joints
+            }
+            links.push(up.parent.link.as_str());
+        }
+    }
+    // Rapier builds a moving body from these numbers; a negative or zero inertia makes the
+    // multibody's mass matrix singular and the simulation diverges at the first step.
+    for link in &robot.links {
+        let m = link.inertial.mass.value;
+        let i = &link.inertial.inertia;
+        let element = || format!("link `{}`", link.name);
+        if !(m.is_finite() && m >= 0.0) {
+            return Err(invalid(
+                element(),
+                format!("mass must be a finite number of at least 0 kg, not {m}"),
+            ));
+        }
+        let all = [i.ixx, i.ixy, i.ixz, i.iyy, i.iyz, i.izz];
+        if all.iter().any(|x| !x.is_finite()) {
+            return Err(invalid(
+                element(),
+                "inertia has a value that is not a finite number".into(),
+            ));
+        }
+        for (name, v) in [("ixx", i.ixx), ("iyy", i.iyy), ("izz", i.izz)] {
+            if v < 0.0 || (m > 0.0 && v == 0.0) {
+                return Err(invalid(
+                    element(),
+                    format!(
+                        "inertia `{name}` must be positive for a link of {m} kg, not {v} (kg·m²)"
+                    ),
+                ));
             }
         }
     }
