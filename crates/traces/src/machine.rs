@@ -380,12 +380,64 @@ pub enum Membership {
     },
 }
 
+impl<'l> Machine<'l> {
+    /// A fresh arena holding only the configurations reachable from `roots` (and the
+    /// roots' new ids, in order). Iterative: a configuration of a deep recursion is a
+    /// chain as long as the trace, which a recursive copy would overflow the stack on.
+    fn compacted(&self, roots: &[Conf]) -> (Machine<'l>, Vec<Conf>) {
+        let mut fresh = Machine::new(self.lang);
+        let mut map: HashMap<Conf, Conf> = HashMap::from([(EMPTY, EMPTY), (FAILED, FAILED)]);
+        for &root in roots {
+            let mut stack = vec![root];
+            while let Some(&c) = stack.last() {
+                if map.contains_key(&c) {
+                    stack.pop();
+                    continue;
+                }
+                let Some(node) = self.node(c) else {
+                    map.insert(c, c);
+                    stack.pop();
+                    continue;
+                };
+                // Children first: the tail, and the branches of a parallel string.
+                let mut missing = Vec::new();
+                if !map.contains_key(&node.tail) {
+                    missing.push(node.tail);
+                }
+                if let Frame::Par(bs) = &node.frame {
+                    missing.extend(bs.iter().copied().filter(|b| !map.contains_key(b)));
+                }
+                if !missing.is_empty() {
+                    stack.extend(missing);
+                    continue;
+                }
+                let frame = match &node.frame {
+                    Frame::Par(bs) => Frame::Par(bs.iter().map(|b| map[b]).collect()),
+                    f => f.clone(),
+                };
+                let new = fresh.cons(frame, map[&node.tail]);
+                map.insert(c, new);
+                stack.pop();
+            }
+        }
+        let roots = roots.iter().map(|r| map[r]).collect();
+        (fresh, roots)
+    }
+}
+
+/// The arena of a [`Checker`] is rebuilt with only its live configurations when it grows
+/// past this many, or past twice what was live at the last rebuild, whichever is more:
+/// checking a long trace (an executor running for hours) then needs memory for what the
+/// trace can still become, not for everything it ever was.
+pub const CHECKER_ARENA_LIMIT: usize = 1 << 16;
+
 /// Incremental membership: feed events one at a time, as an executor does.
 #[derive(Debug)]
 pub struct Checker<'l> {
     machine: Machine<'l>,
     current: Vec<Conf>,
     matched: usize,
+    compact_at: usize,
 }
 
 impl<'l> Checker<'l> {
@@ -396,7 +448,24 @@ impl<'l> Checker<'l> {
             machine,
             current,
             matched: 0,
+            compact_at: CHECKER_ARENA_LIMIT,
         }
+    }
+
+    /// Configurations interned now (what the checker's memory grows with).
+    pub fn arena_size(&self) -> usize {
+        self.machine.size()
+    }
+
+    fn compact_if_large(&mut self) {
+        if self.machine.size() <= self.compact_at {
+            return;
+        }
+        let (machine, current) = self.machine.compacted(&self.current);
+        self.machine = machine;
+        self.current = current;
+        self.current.sort_unstable();
+        self.compact_at = CHECKER_ARENA_LIMIT.max(2 * self.machine.size());
     }
 
     /// Take one event; `false` (and no change) when it is not allowed here.
@@ -411,6 +480,7 @@ impl<'l> Checker<'l> {
         next.sort_unstable();
         self.current = next;
         self.matched += 1;
+        self.compact_if_large();
         true
     }
 
