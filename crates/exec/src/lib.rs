@@ -19,5 +19,7 @@ pub mod servo;
 pub mod vocab;
 
 pub use interp::TraceEvent;
-pub use run::{NoRecorder, RunEnd, RunOptions, RunReport, run};
+pub use run::{NoRecorder, RunEnd, RunOptions, RunReport, run, run_with_sim};
 pub use scenario::{LoadError, Scenario};
+/// The simulated world a run steps; built by [`Scenario::build_sim`].
+pub use taskgram_sim::Sim;

@@ -105,12 +105,25 @@ impl RunReport {
 /// A diverging simulation is detected when a joint moves faster than this.
 pub const RUNAWAY_JOINT_SPEED_RADPS: f64 = 100.0;
 
+/// Build the scenario's world and run it; see [`run_with_sim`].
 pub fn run(
     scenario: &Scenario,
     recorder: &mut dyn Recorder,
     opts: &RunOptions,
 ) -> Result<RunReport, SimError> {
-    let mut sim = Sim::new(&scenario.file.world, scenario.dir())?;
+    let sim = Sim::new(&scenario.file.world, scenario.dir())?;
+    Ok(run_with_sim(scenario, sim, recorder, opts))
+}
+
+/// Run the scenario in a world already built from it ([`Scenario::build_sim`]), so that a
+/// caller can refuse a bad URDF before it creates any recording. Whatever ends the run (the
+/// grammar, a time limit, divergence, an interrupt), the recorder gets its summary.
+pub fn run_with_sim(
+    scenario: &Scenario,
+    mut sim: Sim,
+    recorder: &mut dyn Recorder,
+    opts: &RunOptions,
+) -> RunReport {
     let header = header(scenario, &sim);
     // A recorder that fails does not stop the run; its first error is reported.
     let mut rec_error: Option<String> = None;
@@ -232,6 +245,10 @@ pub fn run(
                     c.twist[5].unwrap_or(0.0),
                 ],
             });
+        }
+        if let Some(message) = runaway_command(&commands, &twist, joints.as_deref(), scenario, &sim)
+        {
+            break RunEnd::Diverged { message };
         }
         let applied = match &joints {
             Some(q) => sim.command_joint_velocities(q),
@@ -394,7 +411,7 @@ pub fn run(
         },
     };
     record(&mut rec_error, recorder.finish(&summary));
-    Ok(RunReport {
+    RunReport {
         scenario: scenario.name.clone(),
         events: interp.events,
         end,
@@ -406,7 +423,38 @@ pub fn run(
         ticks: sim.tick(),
         sim_secs: sim.time_secs(),
         stats,
-    })
+    }
+}
+
+/// A servo whose command is not a finite number (a gain or target that overflowed) is a
+/// divergence of the controller, caught before the command reaches the simulator.
+fn runaway_command(
+    commands: &[(taskgram_language::TaskId, crate::servo::Command)],
+    twist: &[f64; 6],
+    joints: Option<&[f64]>,
+    scenario: &Scenario,
+    sim: &Sim,
+) -> Option<String> {
+    let finite = twist
+        .iter()
+        .chain(joints.unwrap_or(&[]))
+        .all(|x| x.is_finite());
+    if finite {
+        return None;
+    }
+    let task = commands
+        .iter()
+        .find(|(_, c)| {
+            c.twist.iter().flatten().any(|x| !x.is_finite())
+                || c.joint_velocities.iter().flatten().any(|x| !x.is_finite())
+        })
+        .map(|(t, _)| scenario.plans.task(*t).name.clone())
+        .unwrap_or_else(|| "?".into());
+    Some(format!(
+        "the controller diverged at tick {} (t = {:.3} s): servo `{task}` commanded a velocity that is not a finite number",
+        sim.tick(),
+        sim.time_secs()
+    ))
 }
 
 fn diverged(s: &Sensed, sim: &Sim) -> Option<String> {

@@ -6,7 +6,7 @@ use serde::Deserialize;
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use taskgram_language::{Diagnostic, Program, Source, Span};
-use taskgram_sim::{ObjectSpec, WorldSpec};
+use taskgram_sim::{InitialJoints, ObjectSpec, Sim, SimError, WorldSpec};
 use taskgram_traces::Analysis;
 
 use crate::vocab::{self, Plans};
@@ -41,6 +41,10 @@ pub struct RunSpec {
 fn default_max_sim_secs() -> f64 {
     30.0
 }
+
+/// The longest run a scenario may ask for: an hour of simulated time (3.6 million ticks at
+/// 1 ms). Past this a typo (`max_sim_secs = 36000`) would tie up the machine for hours.
+pub const MAX_SIM_SECS_LIMIT: f64 = 3600.0;
 
 impl Default for RunSpec {
     fn default() -> Self {
@@ -284,6 +288,81 @@ impl Scenario {
     pub fn dir(&self) -> &Path {
         self.path.parent().unwrap_or(Path::new("."))
     }
+
+    /// Build the simulated world. A URDF or world the simulator refuses is reported like any
+    /// other scenario error: pointing into the scenario at the setting that brought it in,
+    /// with the simulator's message naming the URDF file and element.
+    pub fn build_sim(&self) -> Result<Sim, LoadError> {
+        Sim::new(&self.file.world, self.dir()).map_err(|e| self.sim_error(&e))
+    }
+
+    fn sim_error(&self, e: &SimError) -> LoadError {
+        let source = Source::new(self.path.display().to_string(), self.text.clone());
+        let objects = |name: &str| {
+            self.file
+                .world
+                .objects
+                .iter()
+                .position(|o| o.name == name)
+                .map(|i| i.to_string())
+        };
+        let (path, code, message): (Vec<String>, &'static str, String) = match e {
+            SimError::UnknownLink { role, .. } => (
+                vec!["world".into(), "robot".into(), format!("{role}_link")],
+                "E0421",
+                e.to_string(),
+            ),
+            SimError::UnknownJoint { .. } | SimError::JointCount { .. } => (
+                vec!["world".into(), "robot".into(), "initial_joints".into()],
+                "E0421",
+                e.to_string(),
+            ),
+            SimError::SensorNotOnToolChain { .. } => (
+                vec!["world".into(), "robot".into(), "sensor_link".into()],
+                "E0421",
+                e.to_string(),
+            ),
+            SimError::DuplicateObject { object } => {
+                let mut p = vec!["world".into(), "objects".into()];
+                p.extend(objects(object));
+                (p, "E0411", e.to_string())
+            }
+            SimError::InvalidSpec { field, .. } => {
+                // `objects[NAME].FIELD` for an object, `robot.urdf` for the robot itself.
+                let object = field
+                    .strip_prefix("objects[")
+                    .and_then(|f| f.split_once("]."));
+                let p = match (object, field.as_str()) {
+                    (Some((name, f)), _) => {
+                        let mut p = vec!["world".to_string(), "objects".into()];
+                        if let Some(i) = objects(name) {
+                            p.push(i);
+                            p.push(f.split('.').next().unwrap_or(f).to_string());
+                        }
+                        p
+                    }
+                    (None, "robot.urdf") => vec!["world".into(), "robot".into(), "urdf".into()],
+                    (None, f) => vec!["world".into(), f.to_string()],
+                };
+                (p, "E0410", e.to_string())
+            }
+            // Reading, parsing and checking the URDF and its meshes.
+            _ => (
+                vec!["world".into(), "robot".into(), "urdf".into()],
+                "E0420",
+                format!("cannot load the robot: {e}"),
+            ),
+        };
+        // The most specific place that exists in the file (a default has none).
+        let span = (0..=path.len())
+            .rev()
+            .find_map(|n| {
+                let keys: Vec<&str> = path[..n].iter().map(String::as_str).collect();
+                span_of(&self.text, &keys)
+            })
+            .unwrap_or_default();
+        LoadError::at(&source, span, code, message)
+    }
 }
 
 /// Values serde cannot check: names of objects, signs of times.
@@ -305,14 +384,83 @@ fn validate(file: &ScenarioFile, source: &Source) -> Result<(), LoadError> {
             ),
         );
     }
-    if !(file.run.max_sim_secs.is_finite() && file.run.max_sim_secs > 0.0) {
+    let max = file.run.max_sim_secs;
+    if !(max.is_finite() && max > 0.0 && max <= MAX_SIM_SECS_LIMIT) {
         push(
             &["run", "max_sim_secs"],
             "E0410",
             format!(
-                "`max_sim_secs` must be positive, not {}",
-                file.run.max_sim_secs
+                "`max_sim_secs` must be positive and at most {MAX_SIM_SECS_LIMIT} s (an hour of simulated time), not {max}"
             ),
+        );
+    }
+    if w.gravity.iter().any(|x| !x.is_finite()) {
+        push(
+            &["world", "gravity"],
+            "E0410",
+            "`gravity` must be finite".into(),
+        );
+    }
+    if let Some(n) = w.solver_iterations
+        && !(1..=100).contains(&n)
+    {
+        push(
+            &["world", "solver_iterations"],
+            "E0410",
+            format!("`solver_iterations` must be between 1 and 100, not {n}"),
+        );
+    }
+    let r = &w.robot;
+    for (key, v) in [
+        ("base_position", &r.base_position),
+        ("base_rpy", &r.base_rpy),
+    ] {
+        if v.iter().any(|x| !x.is_finite()) {
+            push(
+                &["world", "robot", key],
+                "E0410",
+                format!("`{key}` must be finite"),
+            );
+        }
+    }
+    let joints_finite = match &r.initial_joints {
+        InitialJoints::Ordered(v) => v.iter().all(|x| x.is_finite()),
+        InitialJoints::Named(m) => m.values().all(|x| x.is_finite()),
+    };
+    if !joints_finite {
+        push(
+            &["world", "robot", "initial_joints"],
+            "E0410",
+            "`initial_joints` must be finite".into(),
+        );
+    }
+    let sensor = &w.sensor;
+    if let Some(hz) = sensor.lowpass_hz
+        && !(hz.is_finite() && hz > 0.0)
+    {
+        push(
+            &["world", "sensor", "lowpass_hz"],
+            "E0410",
+            format!("`lowpass_hz` must be a positive frequency, not {hz}"),
+        );
+    }
+    for (key, v) in [
+        ("noise_std_n", sensor.noise_std_n),
+        ("noise_std_nm", sensor.noise_std_nm),
+    ] {
+        if !(v.is_finite() && v >= 0.0) {
+            push(
+                &["world", "sensor", key],
+                "E0410",
+                format!("`{key}` must be a standard deviation of at least 0, not {v}"),
+            );
+        }
+    }
+    if sensor.bias.iter().any(|x| !x.is_finite()) {
+        push(
+            &["world", "sensor", "bias"],
+            "E0410",
+            "`bias` must be finite".into(),
         );
     }
     let mut names: BTreeSet<&str> = BTreeSet::new();
@@ -350,7 +498,32 @@ fn validate(file: &ScenarioFile, source: &Source) -> Result<(), LoadError> {
             );
         }
         let object = match f {
-            Fault::Remove { object, .. } | Fault::Move { object, .. } => Some(object),
+            Fault::Remove { object, .. } => Some(object),
+            Fault::Move {
+                object,
+                position,
+                rpy,
+                ..
+            } => {
+                if position.iter().chain(rpy).any(|x| !x.is_finite()) {
+                    push(
+                        &["faults", &idx],
+                        "E0410",
+                        "a move fault needs a finite `position` and `rpy`".into(),
+                    );
+                }
+                Some(object)
+            }
+            Fault::Bias { bias, .. } => {
+                if bias.iter().any(|x| !x.is_finite()) {
+                    push(
+                        &["faults", &idx, "bias"],
+                        "E0410",
+                        "a bias fault needs a finite `bias`".into(),
+                    );
+                }
+                None
+            }
             Fault::Add { object, .. } => {
                 known.insert(object.name.clone());
                 None

@@ -80,13 +80,26 @@ pub fn program_error(
 
 /// Load a scenario, turning every problem into a message with its place.
 pub fn load_scenario(path: &Path, color: bool) -> Result<taskgram_exec::Scenario, InputError> {
+    taskgram_exec::Scenario::load(path).map_err(|e| scenario_error(e, color))
+}
+
+/// Build a loaded scenario's world (URDF, meshes, objects); a refusal is bad input that
+/// points into the scenario.
+pub fn build_sim(
+    scenario: &taskgram_exec::Scenario,
+    color: bool,
+) -> Result<taskgram_exec::Sim, InputError> {
+    scenario.build_sim().map_err(|e| scenario_error(e, color))
+}
+
+fn scenario_error(e: taskgram_exec::LoadError, color: bool) -> InputError {
     use taskgram_exec::LoadError;
-    taskgram_exec::Scenario::load(path).map_err(|e| match e {
+    match e {
         LoadError::Io { path, source } => InputError::Read { path, source },
         LoadError::Diagnostics { file, diagnostics } => InputError::Program {
             path: PathBuf::from(&file.name),
             rendered: render_all(&diagnostics, &file, color),
             count: diagnostics.iter().filter(|d| d.is_error()).count(),
         },
-    })
+    }
 }

@@ -265,12 +265,15 @@ fn run(command: Command, color: bool) -> Result<i32, InputError> {
                 spawn,
                 log_every,
             };
-            let mut recorder = run_cmd::recorders(&cfg)?;
+            // The world first: a URDF that does not load must leave no recording behind.
+            let sim = taskgram::input::build_sim(&sc, color)?;
+            // Ctrl-C from here on stops the run cleanly and closes the recordings.
             let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
             let flag = stop.clone();
             let _ =
                 ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::Relaxed));
-            let finished = run_cmd::execute(&sc, &mut recorder, cfg.log_every, Some(stop))?;
+            let mut recorder = run_cmd::recorders(&cfg)?;
+            let finished = run_cmd::execute(&sc, sim, &mut recorder, cfg.log_every, Some(stop));
             run_cmd::print(&sc, &finished, format, &mut out).map_err(io)?;
             out.flush().map_err(io)?;
             if cfg.spawn

@@ -7,6 +7,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
+use taskgram_exec::Sim;
 use taskgram_exec::{RunEnd, RunOptions, RunReport, Scenario};
 use taskgram_record::{Fanout, McapRecorder, Recorder, RerunRecorder};
 
@@ -42,19 +43,22 @@ pub fn recorders(cfg: &RunConfig) -> Result<Fanout, crate::InputError> {
     Ok(fan)
 }
 
+/// Run in a world built beforehand ([`Scenario::build_sim`], whose errors are bad input), so
+/// that no recording is created for a scenario that cannot run.
 pub fn execute(
     scenario: &Scenario,
+    sim: Sim,
     recorder: &mut dyn Recorder,
     log_every: u64,
     stop: Option<Arc<AtomicBool>>,
-) -> Result<Finished, crate::InputError> {
+) -> Finished {
     let start = Instant::now();
-    let report = taskgram_exec::run(scenario, recorder, &RunOptions { log_every, stop })
-        .map_err(|e| crate::InputError::Other(format!("{}: {e}", scenario.path.display())))?;
-    Ok(Finished {
+    let report =
+        taskgram_exec::run_with_sim(scenario, sim, recorder, &RunOptions { log_every, stop });
+    Finished {
         report,
         wall_secs: start.elapsed().as_secs_f64(),
-    })
+    }
 }
 
 fn end_text(end: &RunEnd) -> String {
