@@ -1,0 +1,116 @@
+//! A run that goes wrong still ends well: a simulation that explodes is
+//! caught within a tick and reported with that tick, Ctrl-C stops a run at
+//! once, and in both cases the partial result is printed and the MCAP
+//! recording is finalized (it reads back, summary included).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("taskgram-faults-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn an_exploding_simulation_ends_the_run_at_its_tick_and_the_mcap_is_finalized() {
+    let dir = scratch("diverge");
+    let mcap = dir.join("run.mcap");
+    let out = Command::new(env!("CARGO_BIN_EXE_taskgram"))
+        .arg("run")
+        .arg(repo().join("tests/data/faults/runaway_force.toml"))
+        .args(["--format", "json", "--mcap"])
+        .arg(&mcap)
+        .env("NO_COLOR", "1")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(report["end"], "diverged", "{report}");
+    assert_eq!(report["outcome"], serde_json::Value::Null, "{report}");
+    // The push starts with the step after t = 0.5 s (tick 500): caught within a tick of it.
+    let ticks = report["ticks"].as_u64().unwrap();
+    assert!(
+        (501..=502).contains(&ticks),
+        "caught at tick {ticks}: {report}"
+    );
+    let message = report["message"].as_str().unwrap();
+    assert!(
+        message.starts_with(&format!("the simulation diverged at tick {ticks} ")),
+        "{message}"
+    );
+    let run = taskgram_record::read_trace(&mcap).unwrap();
+    assert!(run.complete, "the MCAP was not finalized");
+    let summary = run.summary.expect("a summary");
+    assert_eq!(summary.outcome, "aborted");
+    assert_eq!(summary.ticks, ticks);
+    assert_eq!(summary.error.as_deref(), Some(message));
+    // What happened before the push is all there.
+    let labels: Vec<&str> = run.events.iter().map(|e| e.label.as_str()).collect();
+    assert_eq!(labels.first(), Some(&"C_P"), "{labels:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn ctrl_c_stops_a_run_prints_the_partial_result_and_finalizes_the_mcap() {
+    let dir = scratch("interrupt");
+    let mcap = dir.join("run.mcap");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_taskgram"))
+        .arg("run")
+        .arg(repo().join("tests/data/faults/long_run.toml"))
+        .arg("--mcap")
+        .arg(&mcap)
+        .env("NO_COLOR", "1")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // The recording exists once the world is built and the run has begun.
+    let start = Instant::now();
+    while !mcap.exists() {
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "the run never started"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    std::thread::sleep(Duration::from_millis(1000));
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let sent = Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        if sent.elapsed() > Duration::from_secs(20) {
+            let _ = child.kill();
+            panic!("the run did not stop within 20 s of Ctrl-C");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    let out = child.wait_with_output().unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert_eq!(status.code(), Some(1), "{stdout}\n{stderr}");
+    assert!(stdout.contains("end: interrupted"), "{stdout}");
+    assert!(stdout.contains("C_wait"), "the partial trace: {stdout}");
+    let run = taskgram_record::read_trace(&mcap).unwrap();
+    assert!(run.complete, "the MCAP was not finalized");
+    let summary = run.summary.expect("a summary");
+    assert_eq!(summary.outcome, "aborted");
+    assert_eq!(summary.error.as_deref(), Some("interrupted"));
+    assert!(summary.sim_secs > 0.0 && summary.sim_secs < 3600.0);
+    let _ = std::fs::remove_dir_all(&dir);
+}
