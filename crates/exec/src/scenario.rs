@@ -297,7 +297,6 @@ impl Scenario {
     }
 
     fn sim_error(&self, e: &SimError) -> LoadError {
-        let source = Source::new(self.path.display().to_string(), self.text.clone());
         let objects = |name: &str| {
             self.file
                 .world
@@ -327,7 +326,10 @@ impl Scenario {
                 p.extend(objects(object));
                 (p, "E0411", e.to_string())
             }
-            SimError::InvalidSpec { field, .. } => {
+            SimError::InvalidSpec {
+                field,
+                message: detail,
+            } => {
                 // `objects[NAME].FIELD` for an object, `robot.urdf` for the robot itself.
                 let object = field
                     .strip_prefix("objects[")
@@ -341,7 +343,14 @@ impl Scenario {
                         }
                         p
                     }
-                    (None, "robot.urdf") => vec!["world".into(), "robot".into(), "urdf".into()],
+                    (None, "robot.urdf") => {
+                        let urdf = self.dir().join(&self.file.world.robot.urdf);
+                        return self.sim_error_at(
+                            &["world", "robot", "urdf"],
+                            "E0420",
+                            format!("cannot load the robot: {}: {detail}", urdf.display()),
+                        );
+                    }
                     (None, f) => vec!["world".into(), f.to_string()],
                 };
                 (p, "E0410", e.to_string())
@@ -353,13 +362,17 @@ impl Scenario {
                 format!("cannot load the robot: {e}"),
             ),
         };
-        // The most specific place that exists in the file (a default has none).
+        let keys: Vec<&str> = path.iter().map(String::as_str).collect();
+        self.sim_error_at(&keys, code, message)
+    }
+
+    /// An error at the most specific place of `path` that exists in the file (a setting
+    /// left at its default has none).
+    fn sim_error_at(&self, path: &[&str], code: &'static str, message: String) -> LoadError {
+        let source = Source::new(self.path.display().to_string(), self.text.clone());
         let span = (0..=path.len())
             .rev()
-            .find_map(|n| {
-                let keys: Vec<&str> = path[..n].iter().map(String::as_str).collect();
-                span_of(&self.text, &keys)
-            })
+            .find_map(|n| span_of(&self.text, &path[..n]))
             .unwrap_or_default();
         LoadError::at(&source, span, code, message)
     }

@@ -77,6 +77,12 @@ fn check_tree(path: &Path, robot: &Robot) -> Result<(), SimError> {
         element,
         message,
     };
+    if robot.links.is_empty() {
+        return Err(invalid(
+            "`<robot>`".into(),
+            "no `<link>` at all: is this a URDF file?".into(),
+        ));
+    }
     // Every link has at most one parent joint, and following parents ends at a root: the
     // later passes (chains, frames, the converter) walk the tree and would loop forever.
     let mut parent_joint: BTreeMap<&str, &urdf_rs::Joint> = BTreeMap::new();

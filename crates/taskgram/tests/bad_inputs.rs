@@ -4,7 +4,9 @@
 //!
 //! - `expect: CODE LINE:COL MESSAGE`: the error is at LINE:COL of this file;
 //! - `expect: CODE FILE:LINE:COL MESSAGE`: it is in FILE, a file name (the
-//!   program a scenario loads).
+//!   program a scenario loads, or this file);
+//! - `expect: - FILE MESSAGE`: an error with no line to point at, whose
+//!   message names FILE.
 //!
 //! MESSAGE is the start of the message; `…` in it stands for any text (the
 //! absolute paths in messages about URDF files). `task/` is run with
@@ -100,7 +102,18 @@ fn run_corpus(dir: &str, args: &[&str], record: bool) -> usize {
                 problems.push(format!("left a recording `{}`", p.display()));
             }
         }
-        for e in &exp {
+        for e in exp.iter().filter(|e| e.code == "-") {
+            let found = stderr.contains(&e.place)
+                && stderr.lines().any(|l| {
+                    l.strip_prefix("error: ").is_some_and(|m| {
+                        (0..m.len()).any(|i| m.is_char_boundary(i) && matches(&m[i..], &e.message))
+                    })
+                });
+            if !found {
+                problems.push(format!("no `error: …{}` naming {}", e.message, e.place));
+            }
+        }
+        for e in exp.iter().filter(|e| e.code != "-") {
             // The rendered report: `[CODE] Error: MESSAGE` then `╭─[ FILE:LINE:COL ]`.
             let marker = format!("[{}] Error: ", e.code);
             let place = if e.place.matches(':').count() >= 2 {
