@@ -319,7 +319,7 @@ pub fn run_with_sim(
         if let Some(message) = diverged(&sensed, &sim) {
             break RunEnd::Diverged { message };
         }
-        let log = sim.tick() % opts.log_every.max(1) == 0;
+        let log = sim.tick().is_multiple_of(opts.log_every.max(1));
         monitored.clear();
         status = interp.monitor(&sim, &sensed, Some(&mut monitored));
         if status == Status::Running {
