@@ -93,6 +93,15 @@ pub fn load_scenario_text(
     taskgram_exec::Scenario::from_text(path, text).map_err(|e| scenario_error(e, color))
 }
 
+/// Build a loaded scenario's world (URDF, meshes, objects); a refusal is bad input that
+/// points into the scenario.
+pub fn build_sim(
+    scenario: &taskgram_exec::Scenario,
+    color: bool,
+) -> Result<taskgram_exec::Sim, InputError> {
+    scenario.build_sim().map_err(|e| scenario_error(e, color))
+}
+
 fn scenario_error(e: taskgram_exec::LoadError, color: bool) -> InputError {
     use taskgram_exec::LoadError;
     match e {
