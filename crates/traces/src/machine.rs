@@ -438,6 +438,7 @@ pub struct Checker<'l> {
     current: Vec<Conf>,
     matched: usize,
     compact_at: usize,
+    compactions: usize,
 }
 
 impl<'l> Checker<'l> {
@@ -449,12 +450,18 @@ impl<'l> Checker<'l> {
             current,
             matched: 0,
             compact_at: CHECKER_ARENA_LIMIT,
+            compactions: 0,
         }
     }
 
     /// Configurations interned now (what the checker's memory grows with).
     pub fn arena_size(&self) -> usize {
         self.machine.size()
+    }
+
+    /// How many times the arena was rebuilt.
+    pub fn compactions(&self) -> usize {
+        self.compactions
     }
 
     fn compact_if_large(&mut self) {
@@ -466,6 +473,7 @@ impl<'l> Checker<'l> {
         self.current = current;
         self.current.sort_unstable();
         self.compact_at = CHECKER_ARENA_LIMIT.max(2 * self.machine.size());
+        self.compactions += 1;
     }
 
     /// Take one event; `false` (and no change) when it is not allowed here.

@@ -49,6 +49,12 @@ fn a_million_event_trace_is_checked_with_a_bounded_arena() {
     }
     assert!(fed >= 1_000_000, "only {fed} events");
     assert_eq!(checker.outcomes(), vec![Outcome::Success]);
+    // Without compaction the arena would hold over a million configurations.
+    assert!(
+        checker.compactions() >= 10,
+        "{} compactions",
+        checker.compactions()
+    );
     assert!(
         largest <= CHECKER_ARENA_LIMIT,
         "the arena grew to {largest} configurations (limit {CHECKER_ARENA_LIMIT})"
