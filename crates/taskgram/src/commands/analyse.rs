@@ -53,25 +53,7 @@ pub fn run(loaded: &Loaded, format: Format, out: &mut dyn Write) -> io::Result<(
                 examples.len(),
                 a.diagnostics.len()
             )?;
-            let width = examples
-                .iter()
-                .map(|(p, _)| p.name(lang).chars().count())
-                .max()
-                .unwrap_or(0);
-            for (p, ex) in &examples {
-                let name = p.name(lang);
-                let pad = " ".repeat(width - name.chars().count());
-                let ex = match ex {
-                    Some(w) if w.is_empty() => "ε".to_string(),
-                    Some(w) => w
-                        .iter()
-                        .map(|l| lang.name(*l))
-                        .collect::<Vec<_>>()
-                        .join(" "),
-                    None => "(no example found within the search bound)".into(),
-                };
-                writeln!(out, "  {name}{pad}  {:<14}  {ex}", p.outcome().as_str())?;
-            }
+            crate::commands::traces::write_point_table(lang, &examples, out)?;
             Ok(())
         }
     }

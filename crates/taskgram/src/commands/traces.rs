@@ -180,12 +180,22 @@ fn write_points(loaded: &Loaded, out: &mut dyn Write) -> io::Result<()> {
         "\noutcome points ({}): each way the program can end, with a shortest example",
         examples.len()
     )?;
+    write_point_table(lang, &examples, out)?;
+    Ok(())
+}
+
+/// One line per outcome point: its name, its outcome, a shortest example.
+pub fn write_point_table(
+    lang: &Language,
+    examples: &[(OutcomePoint, Option<Vec<Label>>)],
+    out: &mut dyn Write,
+) -> io::Result<()> {
     let width = examples
         .iter()
         .map(|(p, _)| p.name(lang).chars().count())
         .max()
         .unwrap_or(0);
-    for (p, ex) in &examples {
+    for (p, ex) in examples {
         let name = p.name(lang);
         let pad = " ".repeat(width - name.chars().count());
         let ex = match ex {
