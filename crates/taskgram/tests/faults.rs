@@ -1,7 +1,7 @@
 //! A run that goes wrong still ends well: a simulation that explodes is
-//! caught within a tick and reported with that tick, Ctrl-C stops a run at
-//! once, and in both cases the partial result is printed and the MCAP
-//! recording is finalized (it reads back, summary included).
+//! caught within a tick and reported with that tick, Ctrl-C stops a run (or
+//! a suite) at once, and in each case the partial result is printed and the
+//! MCAP recording (or the suite's report) is finalized and reads back.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -9,6 +9,26 @@ use std::time::{Duration, Instant};
 
 fn repo() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// Send SIGINT, as Ctrl-C does, and wait (at most 20 s) for the child to exit.
+fn interrupt(child: &mut std::process::Child) -> std::process::ExitStatus {
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let sent = Instant::now();
+    loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            return s;
+        }
+        if sent.elapsed() > Duration::from_secs(20) {
+            let _ = child.kill();
+            panic!("the process did not stop within 20 s of Ctrl-C");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
 }
 
 fn scratch(name: &str) -> PathBuf {
@@ -83,22 +103,7 @@ fn ctrl_c_stops_a_run_prints_the_partial_result_and_finalizes_the_mcap() {
         std::thread::sleep(Duration::from_millis(20));
     }
     std::thread::sleep(Duration::from_millis(1000));
-    let kill = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(kill.success());
-    let sent = Instant::now();
-    let status = loop {
-        if let Some(s) = child.try_wait().unwrap() {
-            break s;
-        }
-        if sent.elapsed() > Duration::from_secs(20) {
-            let _ = child.kill();
-            panic!("the run did not stop within 20 s of Ctrl-C");
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    };
+    let status = interrupt(&mut child);
     let out = child.wait_with_output().unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
     let stderr = String::from_utf8_lossy(&out.stderr);
@@ -112,5 +117,40 @@ fn ctrl_c_stops_a_run_prints_the_partial_result_and_finalizes_the_mcap() {
     assert_eq!(summary.outcome, "aborted");
     assert_eq!(summary.error.as_deref(), Some("interrupted"));
     assert!(summary.sim_secs > 0.0 && summary.sim_secs < 3600.0);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn ctrl_c_stops_a_suite_and_writes_its_partial_report() {
+    let dir = scratch("interrupt-suite");
+    let report = dir.join("report.json");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_taskgram"))
+        .arg("test")
+        .arg(repo().join("tests/data/faults/long_run.toml"))
+        .arg("--output")
+        .arg(&report)
+        .env("NO_COLOR", "1")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(1500));
+    let status = interrupt(&mut child);
+    let out = child.wait_with_output().unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert_eq!(status.code(), Some(1), "{stdout}\n{stderr}");
+    assert!(stdout.contains("interrupted"), "{stdout}");
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    let run = &report["scenarios"][0];
+    // Interrupted while running, or (on a slow machine) before it started.
+    let message = run["message"].as_str().unwrap_or_default();
+    assert!(
+        run["end"] == "interrupted" || message.contains("interrupted"),
+        "{run}"
+    );
+    assert_eq!(report["summary"]["failed"], 1, "{report}");
     let _ = std::fs::remove_dir_all(&dir);
 }
