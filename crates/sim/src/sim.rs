@@ -194,6 +194,11 @@ impl Sim {
             .contact_softness
             .natural_frequency = f32_of(DYNAMIC_CONTACT_FREQUENCY_HZ);
 
+        // Rapier recycles a contact pair's points while the pair's relative pose has moved less
+        // than 5 cm (at a length unit of 1 m) since its last full update: a quasi-static game
+        // speed-up that leaves contacts stale by centimetres. A peg sliding into a hole with
+        // 0.5 mm of clearance then stops on the points it had with the rim before it entered.
+        world.integration_parameters.contact_recycling = false;
         let mut collider_names = HashMap::new();
         let robot = load_robot(&mut world, spec, base_dir, &mut collider_names)?;
         let mut sim = Sim {
