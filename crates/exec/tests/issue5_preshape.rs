@@ -4,10 +4,9 @@
 //! its expectation; together they cover every outcome point of the program
 //! except those listed in `NOT_YET_REALIZED` (see the family's README).
 
-use std::collections::BTreeSet;
-use std::path::{Path, PathBuf};
+mod common;
 
-use taskgram_exec::{NoRecorder, RunReport, Scenario, run};
+use common::{assert_member_and_expected, run_scenario};
 
 const FAMILY: &str = "preshape";
 
@@ -36,80 +35,14 @@ const NOT_YET_REALIZED: &[(&str, &str)] = &[
     ),
 ];
 
-fn scenario_path(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../scenarios")
-        .join(FAMILY)
-        .join(format!("{name}.toml"))
-}
-
-fn run_scenario(name: &str) -> (Scenario, RunReport) {
-    let sc = Scenario::load(&scenario_path(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
-    let report = run(&sc, &mut NoRecorder, &Default::default()).expect("the simulation runs");
-    (sc, report)
-}
-
-fn assert_member_and_expected(name: &str, report: &RunReport) {
-    assert!(
-        report.member,
-        "{name}: {:?} is not a member: {:?}",
-        report.trace(),
-        report.defect
-    );
-    let e = report
-        .expectation
-        .as_ref()
-        .expect("every scenario has an expectation");
-    assert!(
-        e.ok,
-        "{name}: expected {}, got {:?}",
-        e.expected,
-        report.trace()
-    );
-}
-
 #[test]
 fn every_preshape_scenario_realizes_its_expected_trace_and_together_they_cover_the_program() {
-    let mut realized = BTreeSet::new();
-    let mut predicted = BTreeSet::new();
-    for name in SCENARIOS {
-        let (sc, report) = run_scenario(name);
-        assert_member_and_expected(name, &report);
-        realized.insert(report.point.clone().expect("an outcome point"));
-        predicted.extend(
-            sc.analysis
-                .points
-                .iter()
-                .map(|p| p.name(&sc.analysis.language)),
-        );
-    }
-    let excused: BTreeSet<String> = NOT_YET_REALIZED
-        .iter()
-        .map(|(p, _)| (*p).to_string())
-        .collect();
-    for (p, _) in NOT_YET_REALIZED {
-        assert!(
-            predicted.contains(*p),
-            "`{p}` is not a point of the program"
-        );
-        assert!(
-            !realized.contains(*p),
-            "`{p}` is realized now: drop it from the list"
-        );
-    }
-    let missing: Vec<&String> = predicted
-        .iter()
-        .filter(|p| !realized.contains(*p) && !excused.contains(*p))
-        .collect();
-    assert!(
-        missing.is_empty(),
-        "outcome points no scenario realizes: {missing:?}"
-    );
+    common::assert_family_covers_program(FAMILY, SCENARIOS, NOT_YET_REALIZED);
 }
 
 #[test]
 fn preshape_branches_interleave_in_time() {
-    let (_, report) = run_scenario("nominal");
+    let (_, report) = run_scenario(FAMILY, "nominal");
     assert_member_and_expected("nominal", &report);
     let at = |label: &str| {
         report

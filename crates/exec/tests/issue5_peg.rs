@@ -1,0 +1,199 @@
+//! Issue 5, the peg-in-hole family (`scenarios/peg-in-hole/`): a composite
+//! task `insert` (tactical) whose grammar is an approach, a guarded move to
+//! the chamfer and a compliant insertion, all under the inherited invariant
+//! `holding(peg)`. Every scenario's realized trace is a member of the
+//! predicted language and equals its expectation; together they cover every
+//! outcome point of the program except those listed in `NOT_REALIZED` (see the
+//! family's README). The nominal insertion reaches the bottom of a hole 1 mm
+//! wider than the peg.
+
+mod common;
+
+use taskgram_exec::{Scenario, run};
+use taskgram_record::{EventRecord, RecordError, Recorder, RunHeader, RunSummary, TickSample};
+use taskgram_sim::ShapeSpec;
+
+const FAMILY: &str = "peg-in-hole";
+
+const SCENARIOS: &[&str] = &[
+    "nominal",
+    "offset",
+    "detach",
+    "jam",
+    "no-fixture",
+    "obstacle",
+    "peg-missing",
+    "push",
+];
+
+/// Outcome points no scenario realizes, with the reason (also in the README).
+const NOT_REALIZED: &[(&str, &str)] = &[
+    (
+        "¬G_insert",
+        "cannot happen: `insert`'s goal (z < 0.0675) is part of `push_in`'s goal, and both are \
+         evaluated in the tick `push_in` ends",
+    ),
+    (
+        "C_chamfer",
+        "cannot happen: the descent is velocity-controlled at 20 mm/s, so within 2 s it either \
+         gets 19 mm down past the chamfer (its goal) or is stopped by something, which it feels \
+         as fz > 2 (also its goal)",
+    ),
+    (
+        "C_approach",
+        "not realized: the approach is position-controlled to a reachable target and ends in \
+         2.4 s of its 3 s; whatever stops the peg on the way pushes back with more than the \
+         5 N of its invariant (¬I_approach) before it could make the approach time out",
+    ),
+    (
+        "C_grip",
+        "not realized: the fingers close on the peg (G_grip) or on nothing (¬I_grip) within \
+         0.15 s; a grip that does neither needs the fingers stopped apart by something other \
+         than the peg, a fixture this family does not build",
+    ),
+];
+
+/// The hole's bottom (the base's top face), m.
+const HOLE_BOTTOM_Z: f64 = 0.02;
+
+/// Records the peg's position in every tick.
+#[derive(Default)]
+struct PegTrack {
+    index: Option<usize>,
+    /// (tick, peg centre, world frame)
+    positions: Vec<(u64, [f64; 3])>,
+}
+
+impl Recorder for PegTrack {
+    fn begin(&mut self, header: &RunHeader) -> Result<(), RecordError> {
+        self.index = header.bodies.iter().position(|b| b.name == "peg");
+        Ok(())
+    }
+    fn event(&mut self, _: &EventRecord) -> Result<(), RecordError> {
+        Ok(())
+    }
+    fn tick(&mut self, sample: &TickSample) -> Result<(), RecordError> {
+        if let Some(p) = self.index.and_then(|i| sample.body_poses.get(i)) {
+            self.positions.push((sample.tick, p.translation));
+        }
+        Ok(())
+    }
+    fn finish(&mut self, _: &RunSummary) -> Result<(), RecordError> {
+        Ok(())
+    }
+}
+
+fn run_tracked(name: &str) -> (Scenario, taskgram_exec::RunReport, PegTrack) {
+    let sc = Scenario::load(&common::scenario_path(FAMILY, name)).expect("scenario loads");
+    let mut track = PegTrack::default();
+    let report = run(&sc, &mut track, &Default::default()).expect("the simulation runs");
+    common::assert_member_and_expected(name, &report);
+    (sc, report, track)
+}
+
+fn box_size(sc: &Scenario, name: &str) -> ([f64; 3], [f64; 3]) {
+    let o = sc
+        .file
+        .world
+        .objects
+        .iter()
+        .find(|o| o.name == name)
+        .unwrap_or_else(|| panic!("no {name}"));
+    match o.shape {
+        ShapeSpec::Box { size } => (size, o.position),
+        _ => panic!("{name} is not a box"),
+    }
+}
+
+fn tick_of(report: &taskgram_exec::RunReport, label: &str) -> u64 {
+    report
+        .events
+        .iter()
+        .find(|e| e.label == label)
+        .unwrap_or_else(|| panic!("no {label} in {:?}", report.trace()))
+        .tick
+}
+
+fn peg_at(track: &PegTrack, tick: u64) -> [f64; 3] {
+    track
+        .positions
+        .iter()
+        .find(|(t, _)| *t == tick)
+        .unwrap_or_else(|| panic!("no sample at tick {tick}"))
+        .1
+}
+
+#[test]
+fn every_peg_scenario_realizes_its_expected_trace_and_together_they_cover_the_program() {
+    common::assert_family_covers_program(FAMILY, SCENARIOS, NOT_REALIZED);
+}
+
+#[test]
+fn the_nominal_insertion_reaches_the_bottom_of_a_hole_1_mm_wider_than_the_peg() {
+    let (sc, report, track) = run_tracked("nominal");
+    // The clearance, from the world: the gap between the side walls' inner
+    // faces, less the peg's diameter.
+    let (left, left_at) = box_size(&sc, "hole_wall_left");
+    let (right, right_at) = box_size(&sc, "hole_wall_right");
+    let width = (left_at[1] - left[1] / 2.0) - (right_at[1] + right[1] / 2.0);
+    let peg = sc
+        .file
+        .world
+        .objects
+        .iter()
+        .find(|o| o.name == "peg")
+        .unwrap();
+    let (radius, height) = match peg.shape {
+        ShapeSpec::Cylinder { radius, height } => (radius, height),
+        _ => panic!("the peg is a cylinder"),
+    };
+    let clearance = width - 2.0 * radius;
+    assert!(
+        clearance > 0.0 && clearance <= 0.001 + 1e-9,
+        "clearance {clearance} m"
+    );
+    // When the insertion ends, the peg's tip is at the hole's bottom (within
+    // 0.3 mm: the contact's give under 10 N).
+    let end = peg_at(&track, tick_of(&report, "G_insert"));
+    let tip = end[2] - height / 2.0;
+    assert!(
+        (tip - HOLE_BOTTOM_Z).abs() < 0.0003,
+        "the peg's tip ended at z = {tip}, the bottom is at {HOLE_BOTTOM_Z}"
+    );
+}
+
+#[test]
+fn the_detached_peg_breaks_the_inherited_invariant_inside_the_hole() {
+    let (sc, report, track) = run_tracked("detach");
+    // ¬I_insert comes during the insertion step, with the peg's tip already
+    // below the hole's top (the fault is mid-insertion, not before it).
+    let broke = tick_of(&report, "¬I_insert");
+    assert!(tick_of(&report, "C_push_in") < broke);
+    let (wall, wall_at) = box_size(&sc, "hole_wall_left");
+    let (rim, rim_at) = box_size(&sc, "hole_rim_left");
+    let top = (wall_at[2] + wall[2] / 2.0).max(rim_at[2] + rim[2] / 2.0);
+    let peg = peg_at(&track, broke);
+    let tip = peg[2] - 0.04;
+    assert!(
+        tip < top - 0.005,
+        "the peg's tip was at z = {tip}, the hole's top at {top}"
+    );
+}
+
+#[test]
+fn the_jammed_peg_stays_on_top_of_the_wall() {
+    let (_, report, track) = run_tracked("jam");
+    // Pressing for the whole of `push_in`'s timeout gets the peg no deeper
+    // than the top of the hole (z = 0.05): its tip stays above it.
+    let start = tick_of(&report, "C_push_in");
+    let lowest_tip = track
+        .positions
+        .iter()
+        .filter(|(t, _)| *t >= start)
+        .map(|(_, p)| p[2] - 0.04)
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        lowest_tip > 0.049,
+        "the peg's tip went down to {lowest_tip}"
+    );
+}
