@@ -68,12 +68,16 @@ impl Sensed {
 pub struct PredState {
     /// Per `against` node: since when (s) it has held without interruption.
     since_secs: Vec<Option<f64>>,
+    /// Per `holding` node: where the object's centre was in the tool frame when the fingers
+    /// got their grip (cleared when they lose it).
+    grip_anchor: Vec<Option<Vector3<f64>>>,
 }
 
 impl PredState {
     pub fn new(pred: &CPred) -> PredState {
         PredState {
             since_secs: vec![None; pred.slots()],
+            grip_anchor: vec![None; pred.slots()],
         }
     }
 }
@@ -168,6 +172,8 @@ pub fn eval(p: &CPred, env: &Env<'_>, state: &mut PredState) -> (bool, f64) {
         CPred::Holding {
             object,
             min_force_n,
+            max_slip_m,
+            slot,
         } => {
             let mut per_finger: Vec<(&str, f64)> = Vec::new();
             for f in &env.sensed.fingers {
@@ -186,7 +192,26 @@ pub fn eval(p: &CPred, env: &Env<'_>, state: &mut PredState) -> (bool, f64) {
             } else {
                 0.0
             };
-            (weakest >= *min_force_n, weakest - min_force_n)
+            let grip = weakest - min_force_n;
+            let anchor = &mut state.grip_anchor[*slot];
+            // Where the object is in the hand; an object removed by a fault is nowhere.
+            let in_hand = env.sim.object_pose(object).map(|p| {
+                env.sensed
+                    .world_from_tool
+                    .inverse_transform_point(&p.translation.vector.into())
+                    .coords
+            });
+            match in_hand {
+                Some(here) if grip >= 0.0 => {
+                    let slip = (here - *anchor.get_or_insert(here)).norm();
+                    let moving_with = max_slip_m - slip;
+                    (moving_with > 0.0, grip.min(moving_with))
+                }
+                _ => {
+                    *anchor = None;
+                    (false, grip.min(-1e-9))
+                }
+            }
         }
     }
 }

@@ -72,6 +72,11 @@ pub enum Actuator {
     Gripper,
 }
 
+/// `holding`'s default bound on how far the object may move in the hand while gripped, m. A
+/// grasped peg rocks about 0.2 mm in the fingers when the arm starts and creeps well under a
+/// millimetre over a run; one that slides out of the grasp goes further.
+pub const DEFAULT_MAX_SLIP_M: f64 = 0.003;
+
 pub const AXIS_NAMES: [&str; 6] = ["x", "y", "z", "rx", "ry", "rz"];
 
 impl Strategy {
@@ -198,10 +203,14 @@ pub enum CPred {
     PathClear {
         object: String,
     },
-    /// Both fingers in contact with `object`, each with at least `min_force_n`.
+    /// Both fingers in contact with `object`, each with at least `min_force_n`, and the
+    /// object moving with the hand: since the fingers got that grip, its centre has moved
+    /// less than `max_slip_m` in the tool frame.
     Holding {
         object: String,
         min_force_n: f64,
+        max_slip_m: f64,
+        slot: usize,
     },
 }
 
@@ -211,7 +220,7 @@ impl CPred {
         match self {
             CPred::Not(a) => a.slots(),
             CPred::And(a, b) | CPred::Or(a, b) => a.slots().max(b.slots()),
-            CPred::Against { slot, .. } => slot + 1,
+            CPred::Against { slot, .. } | CPred::Holding { slot, .. } => slot + 1,
             _ => 0,
         }
     }
@@ -921,12 +930,17 @@ impl Compiler<'_> {
                 CPred::PathClear { object }
             }
             "holding" => {
-                let mut a = Args::new(c, &what, &["object", "force"], &mut self.diags);
+                let mut a = Args::new(c, &what, &["object", "force", "slip"], &mut self.diags);
                 let object = self.object_arg(&mut a, "object", true).unwrap_or_default();
                 let min_force_n = self.number(&mut a, "force", Some(2.0), false);
+                let max_slip_m = self.number(&mut a, "slip", Some(DEFAULT_MAX_SLIP_M), true);
+                let slot = self.slots;
+                self.slots += 1;
                 CPred::Holding {
                     object,
                     min_force_n,
+                    max_slip_m,
+                    slot,
                 }
             }
             "against" => {

@@ -24,6 +24,7 @@ const SCENARIOS: &[&str] = &[
     "obstacle",
     "peg-missing",
     "push",
+    "slippery",
 ];
 
 /// Outcome points no scenario realizes, with the reason (also in the README).
@@ -44,12 +45,6 @@ const NOT_REALIZED: &[(&str, &str)] = &[
         "not realized: the approach is position-controlled to a reachable target and ends in \
          2.4 s of its 3 s; whatever stops the peg on the way pushes back with more than the \
          5 N of its invariant (¬I_approach) before it could make the approach time out",
-    ),
-    (
-        "C_grip",
-        "not realized: the fingers close on the peg (G_grip) or on nothing (¬I_grip) within \
-         0.15 s; a grip that does neither needs the fingers stopped apart by something other \
-         than the peg, a fixture this family does not build",
     ),
 ];
 
@@ -195,5 +190,35 @@ fn the_jammed_peg_stays_on_top_of_the_wall() {
     assert!(
         lowest_tip > 0.049,
         "the peg's tip went down to {lowest_tip}"
+    );
+}
+
+#[test]
+fn the_greased_peg_is_squeezed_but_not_held_because_it_slid_in_the_fingers() {
+    let (sc, report, track) = run_tracked("slippery");
+    // At the end both fingers still squeeze the peg (more than twice the
+    // 15 N `holding` asks of each finger): what fails is that the peg moved
+    // in the hand, from where the fingers first gripped it down to the post.
+    let last = report.stats.samples.last().expect("samples");
+    let squeeze: f64 = last
+        .contacts
+        .iter()
+        .filter(|(o, _)| o == "peg")
+        .map(|(_, f)| f)
+        .sum();
+    assert!(
+        squeeze > 30.0,
+        "the fingers press on the peg with {squeeze} N"
+    );
+    let first = track.positions.first().expect("samples").1;
+    let end = track.positions.last().expect("samples").1;
+    let (post, post_at) = box_size(&sc, "post");
+    assert!(
+        first[2] - end[2] > 0.003,
+        "the peg went from {first:?} to {end:?}"
+    );
+    assert!(
+        (end[2] - 0.04 - (post_at[2] + post[2] / 2.0)).abs() < 0.0005,
+        "the peg's tip should rest on the post: {end:?}"
     );
 }
