@@ -16,24 +16,13 @@ const SCENARIOS: &[&str] = &[
     "approach-unreachable",
     "grasp-missing",
     "grasp-blocked",
+    "open-blocked",
+    "open-jammed",
+    "both-blocked",
 ];
 
-/// Outcome points no scenario realizes yet, with the reason (also in the README).
-const NOT_YET_REALIZED: &[(&str, &str)] = &[
-    (
-        "¬I_open_hand",
-        "nothing in this cell resists the opening fingers: the gripper body (120 mm along the \
-         fingers' axis) is wider than their stroke and comes down ahead of any obstacle beside \
-         them, and the `force` fault, the other way to push the hand along x, throws the \
-         gripper arm off its path (a follow-up)",
-    ),
-    (
-        "C_open_hand",
-        "the fingers reach their width in about 40 ms unless something stops them: the same \
-         missing obstacle as for ¬I_open_hand (a symmetric one, which `abs(fx) < 5` would not \
-         see)",
-    ),
-];
+/// Outcome points no scenario realizes (none: each branch fails on its own, and both do).
+const NOT_YET_REALIZED: &[(&str, &str)] = &[];
 
 #[test]
 fn every_preshape_scenario_realizes_its_expected_trace_and_together_they_cover_the_program() {
@@ -68,4 +57,28 @@ fn preshape_branches_interleave_in_time() {
         })
         .count();
     assert!(both >= 10, "only {both} ticks with both branches running");
+}
+
+#[test]
+fn each_branch_fails_on_its_own_and_both_fail_together() {
+    let trace = |name: &str| {
+        let (_, report) = run_scenario(FAMILY, name);
+        assert_member_and_expected(name, &report);
+        report.trace()
+    };
+    let has = |t: &[String], e: &str| t.iter().any(|x| x == e);
+    // The opening fails, the approach goes on and succeeds.
+    let t = trace("open-blocked");
+    assert!(has(&t, "¬I_open_hand") && has(&t, "G_approach"), "{t:?}");
+    // The approach fails, the opening had succeeded.
+    let t = trace("approach-blocked");
+    assert!(has(&t, "¬I_approach") && has(&t, "G_open_hand"), "{t:?}");
+    // Both fail, the opening first.
+    let t = trace("both-blocked");
+    let at = |e: &str| {
+        t.iter()
+            .position(|x| x == e)
+            .unwrap_or_else(|| panic!("{e}: {t:?}"))
+    };
+    assert!(at("¬I_open_hand") < at("¬I_approach"), "{t:?}");
 }
