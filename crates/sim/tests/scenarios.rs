@@ -3,7 +3,7 @@
 use std::path::Path;
 
 use taskgram_sim::nalgebra::Vector3;
-use taskgram_sim::{ObjectSpec, Sim, WorldSpec};
+use taskgram_sim::{ObjectSpec, ShapeSpec, Sim, WorldSpec};
 
 fn sim(spec: &WorldSpec) -> Sim {
     Sim::new(spec, Path::new(".")).expect("the bundled world loads")
@@ -266,4 +266,40 @@ fn admittance_slide_keeps_the_normal_force_and_friction_opposes_the_motion() {
     let contact = &sim.contacts()[0];
     assert_eq!(contact.object, "table");
     assert!(contact.normal_world.z > 0.99);
+}
+
+#[test]
+fn a_cube_falls_when_its_support_moves_from_under_it() {
+    // Contacts are recomputed every step: rapier's contact recycling (points
+    // kept while a pair moves less than 5 cm) left a cube standing on a ledge
+    // moved 4.5 cm from under it, and a peg stopped on a rim it had passed.
+    let mut spec = WorldSpec::ur5e_probe_over_table();
+    spec.objects.push(ObjectSpec::fixed_box(
+        "ledge",
+        [0.04, 0.04, 0.02],
+        [-0.5, 0.5, 0.3],
+    ));
+    spec.objects.push(ObjectSpec {
+        name: "cube".into(),
+        shape: ShapeSpec::Box {
+            size: [0.04, 0.04, 0.04],
+        },
+        position: [-0.5, 0.5, 0.331],
+        rpy: [0.0; 3],
+        movable: true,
+        mass_kg: Some(0.2),
+        friction: Some(0.5),
+    });
+    let mut sim = sim(&spec);
+    run(&mut sim, 300);
+    let rest = sim.object_pose("cube").unwrap().translation.z;
+    assert!((rest - 0.33).abs() < 0.001, "the cube rests at z = {rest}");
+    sim.move_object("ledge", [-0.5, 0.545, 0.3], [0.0; 3])
+        .unwrap();
+    run(&mut sim, 200);
+    let z = sim.object_pose("cube").unwrap().translation.z;
+    assert!(
+        z < rest - 0.05,
+        "0.2 s after the ledge moved away the cube is at z = {z}"
+    );
 }
