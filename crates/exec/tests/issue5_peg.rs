@@ -25,6 +25,7 @@ const SCENARIOS: &[&str] = &[
     "peg-missing",
     "push",
     "slippery",
+    "unreachable",
 ];
 
 /// Outcome points no scenario realizes, with the reason (also in the README).
@@ -37,14 +38,8 @@ const NOT_REALIZED: &[(&str, &str)] = &[
     (
         "C_chamfer",
         "cannot happen: the descent is velocity-controlled at 20 mm/s, so within 2 s it either \
-         gets 19 mm down past the chamfer (its goal) or is stopped by something, which it feels \
+         gets 19 mm down past the chamfer (its goal) or is stopped by something rigid, which it feels \
          as fz > 2 (also its goal)",
-    ),
-    (
-        "C_approach",
-        "not realized: the approach is position-controlled to a reachable target and ends in \
-         2.4 s of its 3 s; whatever stops the peg on the way pushes back with more than the \
-         5 N of its invariant (¬I_approach) before it could make the approach time out",
     ),
 ];
 
