@@ -9,7 +9,7 @@
 //! | `…/<body>/shape_<i>` | `Transform3D` (body from shape) + `Boxes3D` / `Ellipsoids3D` / `Cylinders3D` / `Capsules3D` / `Mesh3D` (a plane is a thin box) | static |
 //! | `world/tool` | `Transform3D` (world from tool) | every logged tick |
 //! | `world/tool/label` | `Points3D` labelled with the active tasks | when they change |
-//! | `world/tool_path` | `LineStrips3D` of the tool's positions so far | every [`TOOL_PATH_EVERY_SECS`] and at the end |
+//! | `world/tool_path/<k>` | `LineStrips3D`: strip `k` of the tool's path, at most [`TOOL_PATH_STRIP_POINTS`] points, each strip starting where the previous ended | the open strip every [`TOOL_PATH_EVERY_SECS`], and when it is full or the run ends |
 //! | `world/wrist_force` | `Arrows3D` of the world-frame force at the tool, [`FORCE_ARROW_M_PER_N`] | every logged tick |
 //! | `plots/force/{x,y,z}` | `Scalars`, world-frame force in N | every logged tick |
 //! | `plots/margin/<predicate>` | `Scalars`, the predicate's margin | every logged tick it is monitored |
@@ -20,6 +20,23 @@
 //!
 //! The blueprint (sent first in the file) opens a 3D view of `world` beside
 //! the force plot, the margin plot, the active-task timeline and the event log.
+//!
+//! # Cost
+//!
+//! The per-tick data (transforms, the force arrow, force, joint and margin
+//! scalars) is buffered and sent column-wise with
+//! [`RecordingStream::send_columns`], one chunk per entity every
+//! [`BATCH_ROWS`] logged ticks or [`BATCH_SECS`] of simulated time,
+//! whichever comes first, and when the recording finishes. Logging row by
+//! row cost a serialization, a size computation and a channel send per
+//! entity per tick (see `BENCHMARKS.md`, § record). Events and changes of
+//! the active task are rare and logged at once. The tool's path is cut
+//! into strips so that re-logging the open strip costs at most
+//! [`TOOL_PATH_STRIP_POINTS`] points, not the whole path so far.
+//!
+//! A process killed mid-run loses what is buffered (at most one batch) on
+//! top of what rerun itself had not yet written; the MCAP file is the one
+//! that promises to be readable up to its last chunk.
 
 use std::collections::HashMap;
 use std::ffi::OsString;
@@ -36,9 +53,17 @@ use crate::{
 
 /// Length of the force arrow per newton of force.
 pub const FORCE_ARROW_M_PER_N: f32 = 0.01;
-/// How often, in simulated seconds, the tool's whole path is logged again.
-/// Logging it every tick would cost O(ticks²).
+/// How often, in simulated seconds, the open strip of the tool's path is
+/// logged again, so that the viewer shows the path growing.
 pub const TOOL_PATH_EVERY_SECS: f64 = 0.1;
+/// Points in one strip of the tool's path; a full strip is logged a last
+/// time and a new entity starts. Bounds the cost of re-logging the open strip.
+pub const TOOL_PATH_STRIP_POINTS: usize = 1000;
+/// Logged ticks buffered before they are sent column-wise.
+pub const BATCH_ROWS: usize = 1000;
+/// Simulated seconds buffered before they are sent column-wise, so that the
+/// viewer of a long run at a low logging rate still gets data regularly.
+pub const BATCH_SECS: f64 = 1.0;
 /// The timeline of simulated time.
 pub const TIMELINE_SIM_TIME: &str = "sim_time";
 /// The timeline of control ticks.
@@ -49,14 +74,41 @@ pub struct RerunRecorder {
     path: PathBuf,
     /// `None` once finished.
     rec: Option<RecordingStream>,
-    body_paths: Vec<EntityPath>,
-    /// Entity paths by predicate or joint name, built once.
-    margin_paths: HashMap<String, EntityPath>,
+    /// One per body of the header, then `world/tool`; built once.
+    transform_paths: Vec<EntityPath>,
+    force_paths: [EntityPath; 3],
     joint_paths: Vec<EntityPath>,
-    tool_path_m: Vec<[f32; 3]>,
+    /// Index into `pending.margins` by predicate name.
+    margin_index: HashMap<String, usize>,
+    pending: Pending,
+    tool_strip_m: Vec<[f32; 3]>,
+    tool_strip_index: usize,
     tool_path_logged_secs: Option<f64>,
     active_tasks: Option<Vec<String>>,
     last_tick: (u64, f64),
+}
+
+/// Per-tick data not yet sent; the vectors keep their capacity between batches.
+#[derive(Default)]
+struct Pending {
+    ticks: Vec<i64>,
+    times_secs: Vec<f64>,
+    /// Indexed like `RerunRecorder::transform_paths`.
+    translations_m: Vec<Vec<[f32; 3]>>,
+    rotations_xyzw: Vec<Vec<[f32; 4]>>,
+    tool_m: Vec<[f32; 3]>,
+    force_world_n: Vec<[f64; 3]>,
+    /// One per joint of the header.
+    joints_rad: Vec<Vec<f64>>,
+    /// A predicate is monitored only while its task runs, so each has its own times.
+    margins: Vec<Series>,
+}
+
+struct Series {
+    path: EntityPath,
+    ticks: Vec<i64>,
+    times_secs: Vec<f64>,
+    values: Vec<f64>,
 }
 
 impl std::fmt::Debug for RerunRecorder {
@@ -128,10 +180,13 @@ impl RerunRecorder {
         Ok(RerunRecorder {
             path: path.to_owned(),
             rec: Some(rec),
-            body_paths: Vec::new(),
-            margin_paths: HashMap::new(),
+            transform_paths: Vec::new(),
+            force_paths: ["x", "y", "z"].map(|axis| path_of(&["plots", "force", axis])),
             joint_paths: Vec::new(),
-            tool_path_m: Vec::new(),
+            margin_index: HashMap::new(),
+            pending: Pending::default(),
+            tool_strip_m: Vec::new(),
+            tool_strip_index: 0,
             tool_path_logged_secs: None,
             active_tasks: None,
             last_tick: (0, 0.0),
@@ -152,11 +207,90 @@ impl RerunRecorder {
         }
     }
 
-    fn log_tool_path(&self) -> Result<(), RecordError> {
-        let strip = rerun::LineStrips3D::new([self.tool_path_m.clone()]).with_radii([0.002]);
+    /// Logs the open strip of the tool's path at the current time.
+    fn log_tool_strip(&self) -> Result<(), RecordError> {
+        let strip = rerun::LineStrips3D::new([self.tool_strip_m.as_slice()]).with_radii([0.002]);
         self.rec()?
-            .log("world/tool_path", &strip)
+            .log(
+                path_of(&["world", "tool_path", &self.tool_strip_index.to_string()]),
+                &strip,
+            )
             .map_err(|e| self.error(e))
+    }
+
+    /// Sends the buffered per-tick data, one chunk per entity.
+    fn send_pending(&mut self) -> Result<(), RecordError> {
+        let rec = self.rec()?.clone();
+        let path = self.path.clone();
+        let err = |e: &dyn std::fmt::Display| RecordError::Rerun {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        };
+        let p = &mut self.pending;
+        if !p.ticks.is_empty() {
+            let ticks = rerun::TimeColumn::new_sequence(TIMELINE_TICK, p.ticks.drain(..));
+            let times =
+                rerun::TimeColumn::new_duration_secs(TIMELINE_SIM_TIME, p.times_secs.drain(..));
+            let index = || [ticks.clone(), times.clone()];
+            for ((entity, translations), rotations) in self
+                .transform_paths
+                .iter()
+                .zip(&mut p.translations_m)
+                .zip(&mut p.rotations_xyzw)
+            {
+                let columns = rerun::Transform3D::update_fields()
+                    .with_many_translation(translations.drain(..))
+                    .with_many_quaternion(rotations.drain(..).map(rerun::Quaternion::from_xyzw))
+                    .columns_of_unit_batches()
+                    .map_err(|e| err(&e))?;
+                rec.send_columns(entity.clone(), index(), columns)
+                    .map_err(|e| err(&e))?;
+            }
+            let arrows = rerun::Arrows3D::update_fields()
+                .with_vectors(
+                    p.force_world_n
+                        .iter()
+                        .map(|f| f32x3(*f).map(|x| x * FORCE_ARROW_M_PER_N)),
+                )
+                .with_origins(p.tool_m.drain(..))
+                .columns_of_unit_batches()
+                .map_err(|e| err(&e))?;
+            rec.send_columns("world/wrist_force", index(), arrows)
+                .map_err(|e| err(&e))?;
+            for (axis, entity) in self.force_paths.iter().enumerate() {
+                let columns = rerun::Scalars::new(p.force_world_n.iter().map(|f| f[axis]))
+                    .columns_of_unit_batches()
+                    .map_err(|e| err(&e))?;
+                rec.send_columns(entity.clone(), index(), columns)
+                    .map_err(|e| err(&e))?;
+            }
+            p.force_world_n.clear();
+            for (entity, values) in self.joint_paths.iter().zip(&mut p.joints_rad) {
+                let columns = rerun::Scalars::new(values.drain(..))
+                    .columns_of_unit_batches()
+                    .map_err(|e| err(&e))?;
+                rec.send_columns(entity.clone(), index(), columns)
+                    .map_err(|e| err(&e))?;
+            }
+        }
+        for series in &mut p.margins {
+            if series.ticks.is_empty() {
+                continue;
+            }
+            let index = [
+                rerun::TimeColumn::new_sequence(TIMELINE_TICK, series.ticks.drain(..)),
+                rerun::TimeColumn::new_duration_secs(
+                    TIMELINE_SIM_TIME,
+                    series.times_secs.drain(..),
+                ),
+            ];
+            let columns = rerun::Scalars::new(series.values.drain(..))
+                .columns_of_unit_batches()
+                .map_err(|e| err(&e))?;
+            rec.send_columns(series.path.clone(), index, columns)
+                .map_err(|e| err(&e))?;
+        }
+        Ok(())
     }
 
     fn set_time(&self, tick: u64, time_secs: f64) -> Result<(), RecordError> {
@@ -272,12 +406,23 @@ impl Recorder for RerunRecorder {
         }
         rec.log_static("run/about", &rerun::TextDocument::from_markdown(about))
             .map_err(err)?;
-        self.body_paths = body_paths;
+        // The arrow's colour never changes: static, once.
+        rec.log_static(
+            "world/wrist_force",
+            &rerun::Arrows3D::update_fields().with_colors([rerun::Color::from_rgb(230, 60, 40)]),
+        )
+        .map_err(err)?;
+        let mut transform_paths = body_paths;
+        transform_paths.push(path_of(&["world", "tool"]));
+        self.pending.translations_m = vec![Vec::new(); transform_paths.len()];
+        self.pending.rotations_xyzw = vec![Vec::new(); transform_paths.len()];
+        self.transform_paths = transform_paths;
         self.joint_paths = header
             .joint_names
             .iter()
             .map(|j| path_of(&["plots", "joints", j]))
             .collect();
+        self.pending.joints_rad = vec![Vec::new(); self.joint_paths.len()];
         Ok(())
     }
 
@@ -301,43 +446,52 @@ impl Recorder for RerunRecorder {
     fn tick(&mut self, sample: &TickSample) -> Result<(), RecordError> {
         self.set_time(sample.tick, sample.time_secs)?;
         self.last_tick = (sample.tick, sample.time_secs);
-        let rec = self.rec()?.clone();
-        let err = |e: rerun::RecordingStreamError| self.error(e);
-        for (path, pose) in self.body_paths.iter().zip(&sample.body_poses) {
-            rec.log(path.clone(), &transform(pose)).map_err(err)?;
+        let p = &mut self.pending;
+        p.ticks.push(sample.tick as i64);
+        p.times_secs.push(sample.time_secs);
+        let poses = sample.body_poses.iter().chain([&sample.tool_pose]);
+        for ((pose, translations), rotations) in
+            poses.zip(&mut p.translations_m).zip(&mut p.rotations_xyzw)
+        {
+            translations.push(f32x3(pose.translation));
+            rotations.push(pose.rotation_xyzw.map(|x| x as f32));
         }
-        rec.log("world/tool", &transform(&sample.tool_pose))
-            .map_err(err)?;
         let tool_m = f32x3(sample.tool_pose.translation);
-        let force = f32x3(sample.force_world_n);
-        rec.log(
-            "world/wrist_force",
-            &rerun::Arrows3D::from_vectors([force.map(|f| f * FORCE_ARROW_M_PER_N)])
-                .with_origins([tool_m])
-                .with_colors([rerun::Color::from_rgb(230, 60, 40)]),
-        )
-        .map_err(err)?;
-        for (axis, value) in ["x", "y", "z"].into_iter().zip(sample.force_world_n) {
-            rec.log(
-                path_of(&["plots", "force", axis]),
-                &rerun::Scalars::single(value),
-            )
-            .map_err(err)?;
-        }
-        for (path, value) in self.joint_paths.iter().zip(&sample.joint_positions_rad) {
-            rec.log(path.clone(), &rerun::Scalars::single(*value))
-                .map_err(err)?;
+        p.tool_m.push(tool_m);
+        p.force_world_n.push(sample.force_world_n);
+        for (values, value) in p.joints_rad.iter_mut().zip(&sample.joint_positions_rad) {
+            values.push(*value);
         }
         for predicate in &sample.predicates {
-            let path = self
-                .margin_paths
-                .entry(predicate.name.clone())
-                .or_insert_with(|| path_of(&["plots", "margin", &predicate.name]))
-                .clone();
-            rec.log(path, &rerun::Scalars::single(predicate.margin))
-                .map_err(|e| self.error(e))?;
+            let i = match self.margin_index.get(predicate.name.as_str()) {
+                Some(&i) => i,
+                None => {
+                    p.margins.push(Series {
+                        path: path_of(&["plots", "margin", &predicate.name]),
+                        ticks: Vec::new(),
+                        times_secs: Vec::new(),
+                        values: Vec::new(),
+                    });
+                    let i = p.margins.len() - 1;
+                    self.margin_index.insert(predicate.name.clone(), i);
+                    i
+                }
+            };
+            let series = &mut p.margins[i];
+            series.ticks.push(sample.tick as i64);
+            series.times_secs.push(sample.time_secs);
+            series.values.push(predicate.margin);
         }
+        let batch_full = p.ticks.len() >= BATCH_ROWS
+            || p.times_secs
+                .first()
+                .is_some_and(|t0| sample.time_secs - t0 >= BATCH_SECS);
+        if batch_full {
+            self.send_pending()?;
+        }
+
         if self.active_tasks.as_ref() != Some(&sample.active_tasks) {
+            let rec = self.rec()?;
             let label = if sample.active_tasks.is_empty() {
                 "(idle)".to_owned()
             } else {
@@ -354,13 +508,21 @@ impl Recorder for RerunRecorder {
             .map_err(|e| self.error(e))?;
             self.active_tasks = Some(sample.active_tasks.clone());
         }
-        self.tool_path_m.push(tool_m);
+
+        self.tool_strip_m.push(tool_m);
         let due = self
             .tool_path_logged_secs
             .is_none_or(|t| sample.time_secs - t >= TOOL_PATH_EVERY_SECS);
-        if due {
-            self.log_tool_path()?;
+        let full = self.tool_strip_m.len() >= TOOL_PATH_STRIP_POINTS;
+        if due || full {
+            self.log_tool_strip()?;
             self.tool_path_logged_secs = Some(sample.time_secs);
+        }
+        if full {
+            // The next strip starts where this one ended, so the path has no gap.
+            self.tool_strip_index += 1;
+            self.tool_strip_m.clear();
+            self.tool_strip_m.push(tool_m);
         }
         Ok(())
     }
@@ -369,9 +531,9 @@ impl Recorder for RerunRecorder {
         if self.rec.is_none() {
             return Ok(());
         }
-        let mut result = Ok(());
-        if !self.tool_path_m.is_empty() {
-            result = self.log_tool_path();
+        let mut result = self.send_pending();
+        if !self.tool_strip_m.is_empty() {
+            result = result.and(self.log_tool_strip());
         }
         let mut text = format!(
             "# Outcome: {}\n\nmember of the predicted language: {}\n\nticks: {}, simulated: {} s\n",

@@ -247,6 +247,65 @@ fn rrd_entities(path: &Path) -> (BTreeMap<String, (BTreeSet<String>, usize)>, bo
     (entities, blueprint)
 }
 
+/// Entity path → the most points any logged version of its first line strip had.
+fn rrd_strip_points(path: &Path, prefix: &str) -> BTreeMap<String, usize> {
+    use re_log_encoding::DecoderApp;
+    use rerun::log::LogMsg;
+    let file = std::io::BufReader::new(std::fs::File::open(path).expect("open"));
+    let component = rerun::LineStrips3D::descriptor_strips().component;
+    let mut points = BTreeMap::new();
+    for msg in DecoderApp::decode_eager(file).expect("an rrd file") {
+        if let LogMsg::ArrowMsg(store_id, arrow) = msg.expect("decodes")
+            && store_id.kind() == rerun::StoreKind::Recording
+        {
+            let chunk = re_chunk::Chunk::from_arrow_msg(&arrow).expect("chunk");
+            let entity = chunk.entity_path().to_string();
+            if !entity.starts_with(prefix) {
+                continue;
+            }
+            for strips in chunk.iter_component::<rerun::components::LineStrip3D>(component) {
+                let n = strips.first().map_or(0, |strip| strip.0.len());
+                let most = points.entry(entity.clone()).or_insert(0);
+                *most = n.max(*most);
+            }
+        }
+    }
+    points
+}
+
+/// The tool's path is logged as strips of at most `TOOL_PATH_STRIP_POINTS`
+/// points, each starting at the point where the previous one ended, so
+/// re-logging the open strip never costs the whole path. Together they hold
+/// every logged position.
+#[test]
+fn rrd_tool_path_is_strips_that_join() {
+    use taskgram_record::rerun_sink::TOOL_PATH_STRIP_POINTS;
+    const LONG_TICKS: u64 = 2500;
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("run.rrd");
+    let mut recorder = RerunRecorder::create(&path, "taskgram_test").expect("create");
+    synthetic::drive(&mut recorder, LONG_TICKS, DT_SECS, 1).expect("drive");
+    recorder
+        .finish(&synthetic::summary(LONG_TICKS, DT_SECS))
+        .expect("finish");
+    drop(recorder);
+
+    let strips = rrd_strip_points(&path, "/world/tool_path/");
+    let full = TOOL_PATH_STRIP_POINTS;
+    // 1000 points, then 999 new ones after the shared first point, then the rest.
+    let last = LONG_TICKS as usize - (2 * full - 1) + 1;
+    assert_eq!(
+        strips,
+        BTreeMap::from([
+            ("/world/tool_path/0".to_owned(), full),
+            ("/world/tool_path/1".to_owned(), full),
+            ("/world/tool_path/2".to_owned(), last),
+        ])
+    );
+    let distinct: usize = strips.values().sum::<usize>() - (strips.len() - 1);
+    assert_eq!(distinct as u64, LONG_TICKS, "every logged position, once");
+}
+
 #[test]
 fn rrd_decodes_and_holds_the_entities() {
     let dir = tempfile::tempdir().expect("tempdir");
@@ -279,7 +338,7 @@ fn rrd_decodes_and_holds_the_entities() {
     has("/world/objects/ground/shape_0", "Boxes3D");
     has("/world/tool", "Transform3D");
     has("/world/tool/label", "Points3D");
-    has("/world/tool_path", "LineStrips3D");
+    has("/world/tool_path/0", "LineStrips3D");
     has("/world/wrist_force", "Arrows3D");
     has("/plots/force/z", "Scalars");
     has("/plots/margin/G_Approach", "Scalars");
