@@ -77,17 +77,69 @@ pub struct McapRecorder {
 
 /// What `begin` set up.
 struct Begun {
-    schema_ids: HashMap<&'static str, u16>,
     fixed: FixedChannels,
-    /// Channels of servos and predicates, added when first seen.
-    dynamic: HashMap<String, u16>,
-    body_names: Vec<String>,
-    tool_frame: String,
-    sensor_frame: String,
-    joint_names: Vec<String>,
+    servo_command_schema: u16,
+    predicate_value_schema: u16,
+    /// Channels of servos and predicates by task or predicate name, added
+    /// when first seen, each with its message.
+    commands: HashMap<String, (u16, proto::ServoCommand)>,
+    predicates: HashMap<String, (u16, proto::PredicateValue)>,
+    /// The per-tick messages, reused: names and frames are filled in once,
+    /// each tick overwrites the numbers (no string is built per tick).
+    /// `transforms` has one transform per body, then the tool's.
+    transforms: fg::FrameTransforms,
+    wrench: proto::Wrench,
+    joints: proto::JointStates,
+    active: proto::ActiveTasks,
+}
+
+/// Where a message goes: the parts of the recorder a write needs, borrowed
+/// apart from [`Begun`] so that its reused messages can be written in place.
+struct Out<'a> {
+    writer: &'a mut mcap::Writer<BufWriter<File>>,
+    /// Reused across messages so encoding does not allocate per message.
+    buf: &'a mut Vec<u8>,
+    sequence: &'a mut u32,
+    path: &'a Path,
+}
+
+impl Out<'_> {
+    fn write(
+        &mut self,
+        channel_id: u16,
+        time_secs: f64,
+        message: &impl prost::Message,
+    ) -> Result<(), RecordError> {
+        self.buf.clear();
+        // Encoding into a Vec cannot run out of space.
+        message.encode(self.buf).expect("Vec grows as needed");
+        *self.sequence = self.sequence.wrapping_add(1);
+        let header = mcap::records::MessageHeader {
+            channel_id,
+            sequence: *self.sequence,
+            log_time: log_time_ns(time_secs),
+            publish_time: log_time_ns(time_secs),
+        };
+        self.writer
+            .write_to_known_channel(&header, self.buf)
+            .map_err(|source| RecordError::Mcap {
+                path: self.path.display().to_string(),
+                source,
+            })
+    }
+
+    fn add_channel(&mut self, schema_id: u16, topic: &str) -> Result<u16, RecordError> {
+        self.writer
+            .add_channel(schema_id, topic, "protobuf", &BTreeMap::new())
+            .map_err(|source| RecordError::Mcap {
+                path: self.path.display().to_string(),
+                source,
+            })
+    }
 }
 
 struct FixedChannels {
+    scene: u16,
     tf: u16,
     log: u16,
     events: u16,
@@ -284,76 +336,20 @@ impl McapRecorder {
         Ok(self.writer.as_mut().expect("checked above"))
     }
 
-    /// Writes `buf` (already encoded) on `channel_id`.
-    fn write_buf(&mut self, channel_id: u16, time_secs: f64) -> Result<(), RecordError> {
-        self.sequence = self.sequence.wrapping_add(1);
-        let header = mcap::records::MessageHeader {
-            channel_id,
-            sequence: self.sequence,
-            log_time: log_time_ns(time_secs),
-            publish_time: log_time_ns(time_secs),
-        };
-        let Some(writer) = self.writer.as_mut() else {
-            return Err(self.finished_error());
-        };
-        let result = writer.write_to_known_channel(&header, &self.buf);
-        result.map_err(|e| self.mcap_error(e))
-    }
-
-    fn write_prost(
-        &mut self,
-        channel_id: u16,
-        time_secs: f64,
-        message: &impl prost::Message,
-    ) -> Result<(), RecordError> {
-        self.buf.clear();
-        // Encoding into a Vec cannot run out of space.
-        message.encode(&mut self.buf).expect("Vec grows as needed");
-        self.write_buf(channel_id, time_secs)
-    }
-
-    fn write_foxglove<M: Encode>(
-        &mut self,
-        channel_id: u16,
-        time_secs: f64,
-        message: &M,
-    ) -> Result<(), RecordError> {
-        self.buf.clear();
-        message
-            .encode(&mut self.buf)
-            .map_err(|e| RecordError::Write {
-                path: self.path.display().to_string(),
-                message: format!("cannot encode a message: {e}"),
-            })?;
-        self.write_buf(channel_id, time_secs)
-    }
-
-    /// The channel of a servo or predicate topic, added when first seen.
-    fn dynamic_channel(
-        &mut self,
-        topic: String,
-        message: &'static str,
-    ) -> Result<u16, RecordError> {
-        let state = self
-            .state
-            .as_mut()
-            .ok_or(RecordError::NotBegun { call: "tick" })?;
-        if let Some(&id) = state.dynamic.get(&topic) {
-            return Ok(id);
-        }
-        let schema_id = state.schema_ids[message];
+    /// The begun state and where to write, borrowed apart.
+    fn parts(&mut self, call: &'static str) -> Result<(&mut Begun, Out<'_>), RecordError> {
+        let state = self.state.as_mut().ok_or(RecordError::NotBegun { call })?;
         let writer = self.writer.as_mut().ok_or_else(|| RecordError::Write {
             path: self.path.display().to_string(),
             message: "the recording is already finished".to_owned(),
         })?;
-        let id = writer
-            .add_channel(schema_id, &topic, "protobuf", &BTreeMap::new())
-            .map_err(|source| RecordError::Mcap {
-                path: self.path.display().to_string(),
-                source,
-            })?;
-        state.dynamic.insert(topic, id);
-        Ok(id)
+        let out = Out {
+            writer,
+            buf: &mut self.buf,
+            sequence: &mut self.sequence,
+            path: &self.path,
+        };
+        Ok((state, out))
     }
 
     fn write_metadata(
@@ -405,6 +401,7 @@ impl Recorder for McapRecorder {
             writer.add_channel(schema_ids[message], topic, "protobuf", &BTreeMap::new())
         };
         let fixed = FixedChannels {
+            scene,
             tf,
             log,
             events: own_channel(TOPIC_EVENTS, "TraceEvent").map_err(mcap_err)?,
@@ -438,14 +435,31 @@ impl Recorder for McapRecorder {
         self.write_metadata(RUN_METADATA, run)?;
         self.write_metadata(USER_METADATA, header.metadata.iter().cloned().collect())?;
 
+        let frame = |child: &str| fg::FrameTransform {
+            parent_frame_id: WORLD_FRAME.to_owned(),
+            child_frame_id: child.to_owned(),
+            ..Default::default()
+        };
+        let mut transforms: Vec<fg::FrameTransform> =
+            body_names.iter().map(|name| frame(name)).collect();
+        transforms.push(frame(&header.tool_frame));
+        let scene = fixed.scene;
         self.state = Some(Begun {
-            schema_ids,
             fixed,
-            dynamic: HashMap::new(),
-            body_names,
-            tool_frame: header.tool_frame.clone(),
-            sensor_frame: header.sensor_frame.clone(),
-            joint_names: header.joint_names.clone(),
+            servo_command_schema: schema_ids["ServoCommand"],
+            predicate_value_schema: schema_ids["PredicateValue"],
+            commands: HashMap::new(),
+            predicates: HashMap::new(),
+            transforms: fg::FrameTransforms { transforms },
+            wrench: proto::Wrench {
+                sensor_frame: header.sensor_frame.clone(),
+                ..Default::default()
+            },
+            joints: proto::JointStates {
+                name: header.joint_names.clone(),
+                ..Default::default()
+            },
+            active: proto::ActiveTasks::default(),
         });
 
         let entities = header
@@ -467,7 +481,8 @@ impl Recorder for McapRecorder {
                 entity
             })
             .collect();
-        self.write_foxglove(
+        let (_, mut out) = self.parts("begin")?;
+        out.write(
             scene,
             0.0,
             &fg::SceneUpdate {
@@ -479,13 +494,10 @@ impl Recorder for McapRecorder {
     }
 
     fn event(&mut self, event: &EventRecord) -> Result<(), RecordError> {
-        let state = self
-            .state
-            .as_ref()
-            .ok_or(RecordError::NotBegun { call: "event" })?;
+        let (state, mut out) = self.parts("event")?;
         let (events, log) = (state.fixed.events, state.fixed.log);
         let t = event.time_secs;
-        self.write_prost(
+        out.write(
             events,
             t,
             &proto::TraceEvent {
@@ -507,7 +519,7 @@ impl Recorder for McapRecorder {
         } else {
             format!("{}: {}", event.label, event.detail)
         };
-        self.write_foxglove(
+        out.write(
             log,
             t,
             &fg::Log {
@@ -524,95 +536,93 @@ impl Recorder for McapRecorder {
     }
 
     fn tick(&mut self, sample: &TickSample) -> Result<(), RecordError> {
-        let state = self
-            .state
-            .as_ref()
-            .ok_or(RecordError::NotBegun { call: "tick" })?;
-        let fixed = (
-            state.fixed.tf,
-            state.fixed.wrench,
-            state.fixed.joint_states,
-            state.fixed.active_tasks,
-        );
-        let (tf, wrench, joint_states, active_tasks) = fixed;
-        let t = sample.time_secs;
-        self.last_tick = (sample.tick, t);
+        self.last_tick = (sample.tick, sample.time_secs);
+        let (state, mut out) = self.parts("tick")?;
+        let (tick, t) = (sample.tick, sample.time_secs);
         let stamp = Some(timestamp(t));
-        let frame = |child: &str, pose: &Pose| {
+
+        let (tool, bodies) = state
+            .transforms
+            .transforms
+            .split_last_mut()
+            .expect("begin adds the tool's transform");
+        let poses = bodies.iter_mut().zip(&sample.body_poses);
+        for (transform, pose) in poses.chain([(tool, &sample.tool_pose)]) {
             let fg::Pose {
                 position,
                 orientation,
             } = fg_pose(pose);
-            fg::FrameTransform {
-                timestamp: stamp,
-                parent_frame_id: WORLD_FRAME.to_owned(),
-                child_frame_id: child.to_owned(),
-                translation: position,
-                rotation: orientation,
-            }
-        };
-        let mut transforms: Vec<fg::FrameTransform> = state
-            .body_names
-            .iter()
-            .zip(&sample.body_poses)
-            .map(|(name, pose)| frame(name, pose))
-            .collect();
-        transforms.push(frame(&state.tool_frame, &sample.tool_pose));
-        let wrench_message = proto::Wrench {
-            tick: sample.tick,
-            time_secs: t,
-            sensor_frame: state.sensor_frame.clone(),
-            force_sensor_n: Some(sample.force_sensor_n.into()),
-            torque_sensor_nm: Some(sample.torque_sensor_nm.into()),
-            force_world_n: Some(sample.force_world_n.into()),
-            torque_world_nm: Some(sample.torque_world_nm.into()),
-        };
-        let joints = proto::JointStates {
-            tick: sample.tick,
-            time_secs: t,
-            name: state.joint_names.clone(),
-            position_rad: sample.joint_positions_rad.clone(),
-            velocity_radps: sample.joint_velocities_radps.clone(),
-        };
+            transform.timestamp = stamp;
+            transform.translation = position;
+            transform.rotation = orientation;
+        }
+        out.write(state.fixed.tf, t, &state.transforms)?;
 
-        self.write_foxglove(tf, t, &fg::FrameTransforms { transforms })?;
-        self.write_prost(wrench, t, &wrench_message)?;
-        self.write_prost(joint_states, t, &joints)?;
+        let w = &mut state.wrench;
+        (w.tick, w.time_secs) = (tick, t);
+        w.force_sensor_n = Some(sample.force_sensor_n.into());
+        w.torque_sensor_nm = Some(sample.torque_sensor_nm.into());
+        w.force_world_n = Some(sample.force_world_n.into());
+        w.torque_world_nm = Some(sample.torque_world_nm.into());
+        out.write(state.fixed.wrench, t, w)?;
+
+        let j = &mut state.joints;
+        (j.tick, j.time_secs) = (tick, t);
+        // `clone_from` reuses the vectors' allocations.
+        j.position_rad.clone_from(&sample.joint_positions_rad);
+        j.velocity_radps.clone_from(&sample.joint_velocities_radps);
+        out.write(state.fixed.joint_states, t, j)?;
+
         for command in &sample.commands {
-            let channel = self.dynamic_channel(
-                format!("{TOPIC_COMMAND_PREFIX}{}", command.task),
-                "ServoCommand",
-            )?;
-            let message = proto::ServoCommand {
-                tick: sample.tick,
-                time_secs: t,
-                task: command.task.clone(),
-                linear_mps: Some(command.linear_mps.into()),
-                angular_radps: Some(command.angular_radps.into()),
+            let (channel, message) = match state.commands.get_mut(command.task.as_str()) {
+                Some(entry) => entry,
+                None => {
+                    let topic = format!("{TOPIC_COMMAND_PREFIX}{}", command.task);
+                    let channel = out.add_channel(state.servo_command_schema, &topic)?;
+                    let message = proto::ServoCommand {
+                        task: command.task.clone(),
+                        ..Default::default()
+                    };
+                    state
+                        .commands
+                        .entry(command.task.clone())
+                        .or_insert((channel, message))
+                }
             };
-            self.write_prost(channel, t, &message)?;
+            (message.tick, message.time_secs) = (tick, t);
+            message.linear_mps = Some(command.linear_mps.into());
+            message.angular_radps = Some(command.angular_radps.into());
+            out.write(*channel, t, message)?;
         }
         for predicate in &sample.predicates {
-            let channel = self.dynamic_channel(
-                format!("{TOPIC_PREDICATE_PREFIX}{}", predicate.name),
-                "PredicateValue",
-            )?;
-            let message = proto::PredicateValue {
-                tick: sample.tick,
-                time_secs: t,
-                name: predicate.name.clone(),
-                role: predicate.role.as_str().to_owned(),
-                value: predicate.value,
-                margin: predicate.margin,
+            let (channel, message) = match state.predicates.get_mut(predicate.name.as_str()) {
+                Some(entry) => entry,
+                None => {
+                    let topic = format!("{TOPIC_PREDICATE_PREFIX}{}", predicate.name);
+                    let channel = out.add_channel(state.predicate_value_schema, &topic)?;
+                    let message = proto::PredicateValue {
+                        name: predicate.name.clone(),
+                        ..Default::default()
+                    };
+                    state
+                        .predicates
+                        .entry(predicate.name.clone())
+                        .or_insert((channel, message))
+                }
             };
-            self.write_prost(channel, t, &message)?;
+            (message.tick, message.time_secs) = (tick, t);
+            if message.role != predicate.role.as_str() {
+                message.role = predicate.role.as_str().to_owned();
+            }
+            message.value = predicate.value;
+            message.margin = predicate.margin;
+            out.write(*channel, t, message)?;
         }
-        let active = proto::ActiveTasks {
-            tick: sample.tick,
-            time_secs: t,
-            tasks: sample.active_tasks.clone(),
-        };
-        self.write_prost(active_tasks, t, &active)
+
+        let a = &mut state.active;
+        (a.tick, a.time_secs) = (tick, t);
+        a.tasks.clone_from(&sample.active_tasks);
+        out.write(state.fixed.active_tasks, t, a)
     }
 
     fn finish(&mut self, summary: &RunSummary) -> Result<(), RecordError> {
