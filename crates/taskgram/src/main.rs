@@ -88,7 +88,8 @@ Exit status: 0 member, 1 not a member, 2 bad input."
     /// predicted language and matches the scenario's expectation.
     #[command(
         after_help = "Examples:\n  taskgram run scenarios/paper-fig1/nominal.toml\n  \
-taskgram run scenarios/paper-fig1/nominal.toml --mcap run.mcap --rrd run.rrd --log-every 10\n\n\
+taskgram run scenarios/paper-fig1/nominal.toml --mcap run.mcap --rrd run.rrd\n  \
+taskgram run scenarios/paper-fig1/nominal.toml --mcap run.mcap --log-every 1   # every 1 ms tick\n\n\
 Open run.rrd with the rerun viewer (pip install rerun-sdk==0.36.3; `rerun run.rrd`), run.mcap with Foxglove.\n\
 Ctrl-C stops the run cleanly: the recordings are closed and the partial result printed.\n\n\
 Exit status: 0 when the trace is a member and matches the expectation, 1 otherwise, 2 bad input."
@@ -107,8 +108,10 @@ Exit status: 0 when the trace is a member and matches the expectation, 1 otherwi
         /// Start the rerun viewer on the .rrd file when the run ends.
         #[arg(long, requires = "rrd")]
         spawn: bool,
-        /// Record every N-th tick (trace events are always recorded).
-        #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+        /// Record every N-th control tick: the default 10 is 100 Hz at the default 1 ms step,
+        /// enough to follow the motion and the forces in a viewer, at a tenth of the size;
+        /// 1 records every tick. Trace events are always recorded, at the tick they happen.
+        #[arg(long, value_name = "N", default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..))]
         log_every: u64,
     },
     /// The realized trace recovered from an MCAP recording alone.
