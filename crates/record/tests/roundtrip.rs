@@ -193,7 +193,14 @@ fn dropped_recorders_finish_their_files() {
     let summary = run.summary.expect("the drop wrote a summary");
     assert_eq!(summary.outcome, "aborted");
     assert_eq!(summary.ticks, 49);
-    assert!(rrd_entities(&rrd_path).0.contains_key("/run/summary"));
+    let (entities, _) = rrd_entities(&rrd_path);
+    assert!(entities.contains_key("/run/summary"));
+    // The rerun sink buffers per-tick data between batches: dropping it sends them.
+    assert_eq!(
+        entities["/world/tool"].1, 50,
+        "every buffered tick is in the file"
+    );
+    assert_eq!(entities["/plots/force/z"].1, 50);
 }
 
 #[test]
