@@ -348,7 +348,14 @@ pub fn run_with_sim(
                 .collect();
             record(
                 &mut rec_error,
-                recorder.tick(&sample(&sim, &sensed, servo_commands, &monitored, active)),
+                recorder.tick(&sample(
+                    &header.bodies,
+                    &sim,
+                    &sensed,
+                    servo_commands,
+                    &monitored,
+                    active,
+                )),
             );
         }
     };
@@ -613,16 +620,27 @@ fn header(scenario: &Scenario, sim: &Sim) -> rec::RunHeader {
 }
 
 fn sample(
+    header_bodies: &[rec::Body],
     sim: &Sim,
     s: &Sensed,
     commands: Vec<rec::ServoCommand>,
     monitored: &[Monitored],
     active: Vec<String>,
 ) -> rec::TickSample {
+    let poses = sim.body_poses();
     rec::TickSample {
         tick: s.tick,
         time_secs: s.time_secs,
-        body_poses: sim.body_poses().iter().map(|(_, p)| pose(p)).collect(),
+        body_poses: header_bodies
+            .iter()
+            .map(|body| {
+                // By name: a removed object is gone from the sim's list.
+                poses
+                    .iter()
+                    .find(|(name, _)| *name == body.name)
+                    .map(|(_, p)| pose(p))
+            })
+            .collect(),
         tool_pose: pose(&s.world_from_tool),
         force_sensor_n: s.force_sensor_n.into(),
         torque_sensor_nm: s.torque_sensor_nm.into(),

@@ -4,8 +4,8 @@
 //!
 //! | topic | schema | when |
 //! | --- | --- | --- |
-//! | `/scene` | `foxglove.SceneUpdate` | once: every body's shapes, frame-locked to the body's frame |
-//! | `/tf` | `foxglove.FrameTransforms` | every logged tick: `world` → each body, `world` → tool frame |
+//! | `/scene` | `foxglove.SceneUpdate` | once: every body's shapes, frame-locked to the body's frame; a deletion when a body leaves the world |
+//! | `/tf` | `foxglove.FrameTransforms` | every logged tick: `world` → each body still in the world, `world` → tool frame |
 //! | `/log` | `foxglove.Log` | every trace event; failures at level ERROR |
 //! | `/taskgram/events` | `taskgram.TraceEvent` | every trace event, with tick and time |
 //! | `/taskgram/wrench` | `taskgram.Wrench` | every logged tick |
@@ -88,6 +88,8 @@ struct Begun {
     /// each tick overwrites the numbers (no string is built per tick).
     /// `transforms` has one transform per body, then the tool's.
     transforms: fg::FrameTransforms,
+    /// Per body of the header: it has left the world, its scene entity is deleted.
+    removed: Vec<bool>,
     wrench: proto::Wrench,
     joints: proto::JointStates,
     active: proto::ActiveTasks,
@@ -275,6 +277,17 @@ fn add_shape(entity: &mut fg::SceneEntity, shape: &Shape, color: fg::Color) {
     }
 }
 
+/// Overwrites a transform's time and pose, keeping its frame ids.
+fn set_frame(transform: &mut fg::FrameTransform, stamp: Option<fg::Timestamp>, pose: &Pose) {
+    let fg::Pose {
+        position,
+        orientation,
+    } = fg_pose(pose);
+    transform.timestamp = stamp;
+    transform.translation = position;
+    transform.rotation = orientation;
+}
+
 fn media_type(name: &str) -> &'static str {
     match Path::new(name).extension().and_then(|e| e.to_str()) {
         Some("toml") => "application/toml",
@@ -451,6 +464,7 @@ impl Recorder for McapRecorder {
             commands: HashMap::new(),
             predicates: HashMap::new(),
             transforms: fg::FrameTransforms { transforms },
+            removed: vec![false; header.bodies.len()],
             wrench: proto::Wrench {
                 sensor_frame: header.sensor_frame.clone(),
                 ..Default::default()
@@ -546,17 +560,42 @@ impl Recorder for McapRecorder {
             .transforms
             .split_last_mut()
             .expect("begin adds the tool's transform");
-        let poses = bodies.iter_mut().zip(&sample.body_poses);
-        for (transform, pose) in poses.chain([(tool, &sample.tool_pose)]) {
-            let fg::Pose {
-                position,
-                orientation,
-            } = fg_pose(pose);
-            transform.timestamp = stamp;
-            transform.translation = position;
-            transform.rotation = orientation;
+        let mut any_removed = false;
+        let poses = bodies
+            .iter_mut()
+            .zip(&sample.body_poses)
+            .zip(&mut state.removed);
+        for ((transform, pose), removed) in poses {
+            let Some(pose) = pose else {
+                any_removed = true;
+                if !*removed {
+                    // The body left the world: its geometry goes from the scene.
+                    *removed = true;
+                    let deletion = fg::SceneEntityDeletion {
+                        timestamp: stamp,
+                        r#type: fg::scene_entity_deletion::Type::MatchingId as i32,
+                        id: transform.child_frame_id.clone(),
+                    };
+                    let update = fg::SceneUpdate {
+                        deletions: vec![deletion],
+                        entities: Vec::new(),
+                    };
+                    out.write(state.fixed.scene, t, &update)?;
+                }
+                continue;
+            };
+            set_frame(transform, stamp, pose);
         }
-        out.write(state.fixed.tf, t, &state.transforms)?;
+        set_frame(tool, stamp, &sample.tool_pose);
+        if any_removed {
+            // Rare: only the frames still in the world.
+            let mut present = state.transforms.clone();
+            let mut keep = sample.body_poses.iter().map(Option::is_some).chain([true]);
+            present.transforms.retain(|_| keep.next().unwrap_or(true));
+            out.write(state.fixed.tf, t, &present)?;
+        } else {
+            out.write(state.fixed.tf, t, &state.transforms)?;
+        }
 
         let w = &mut state.wrench;
         (w.tick, w.time_secs) = (tick, t);

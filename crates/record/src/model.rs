@@ -196,8 +196,10 @@ pub struct PredicateSample {
 pub struct TickSample {
     pub tick: u64,
     pub time_secs: f64,
-    /// One pose per body of the header, in the same order (world frame).
-    pub body_poses: Vec<Pose>,
+    /// One pose per body of the header, in the same order (world frame);
+    /// `None` once the body has left the world (a `remove` fault), so that
+    /// the poses of the others stay matched to their names.
+    pub body_poses: Vec<Option<Pose>>,
     pub tool_pose: Pose,
     /// Force and torque the environment exerts on the tool, in the sensor frame.
     pub force_sensor_n: [f64; 3],

@@ -5,8 +5,8 @@
 //! | path | archetype | when |
 //! | --- | --- | --- |
 //! | `world` | `ViewCoordinates` (right-handed, z up) | static |
-//! | `world/links/<link>`, `world/objects/<object>` | `Transform3D` (world from body) | every logged tick |
-//! | `…/<body>/shape_<i>` | `Transform3D` (body from shape) + `Boxes3D` / `Ellipsoids3D` / `Cylinders3D` / `Capsules3D` / `Mesh3D` (a plane is a thin box) | static |
+//! | `world/links/<link>`, `world/objects/<object>` | `Transform3D` (world from body) | every logged tick; a recursive `Clear` when the body leaves the world |
+//! | `…/<body>/shape_<i>` | `Transform3D` (body from shape) + `Boxes3D` / `Ellipsoids3D` / `Cylinders3D` / `Capsules3D` / `Mesh3D` (a plane is a thin box) | static for links; at time 0 for objects, which a `remove` fault can clear |
 //! | `world/tool` | `Transform3D` (world from tool) | every logged tick |
 //! | `world/tool/label` | `Points3D` labelled with the active tasks | when they change |
 //! | `world/tool_path/<k>` | `LineStrips3D`: strip `k` of the tool's path, at most [`TOOL_PATH_STRIP_POINTS`] points, each strip starting where the previous ended | the open strip every [`TOOL_PATH_EVERY_SECS`], and when it is full or the run ends |
@@ -76,6 +76,8 @@ pub struct RerunRecorder {
     rec: Option<RecordingStream>,
     /// One per body of the header, then `world/tool`; built once.
     transform_paths: Vec<EntityPath>,
+    /// Per body of the header: it has left the world and its entity is cleared.
+    removed: Vec<bool>,
     force_paths: [EntityPath; 3],
     joint_paths: Vec<EntityPath>,
     /// Index into `pending.margins` by predicate name.
@@ -181,6 +183,7 @@ impl RerunRecorder {
             path: path.to_owned(),
             rec: Some(rec),
             transform_paths: Vec::new(),
+            removed: Vec::new(),
             force_paths: ["x", "y", "z"].map(|axis| path_of(&["plots", "force", axis])),
             joint_paths: Vec::new(),
             margin_index: HashMap::new(),
@@ -238,6 +241,9 @@ impl RerunRecorder {
                 .zip(&mut p.translations_m)
                 .zip(&mut p.rotations_xyzw)
             {
+                if translations.is_empty() {
+                    continue; // a body removed from the world
+                }
                 let columns = rerun::Transform3D::update_fields()
                     .with_many_translation(translations.drain(..))
                     .with_many_quaternion(rotations.drain(..).map(rerun::Quaternion::from_xyzw))
@@ -305,6 +311,7 @@ impl Recorder for RerunRecorder {
     fn begin(&mut self, header: &RunHeader) -> Result<(), RecordError> {
         let rec = self.rec()?.clone();
         let err = |e: rerun::RecordingStreamError| self.error(e);
+        self.set_time(0, 0.0)?;
         rec.log_static("world", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())
             .map_err(err)?;
         let mut body_paths = Vec::with_capacity(header.bodies.len());
@@ -315,18 +322,23 @@ impl Recorder for RerunRecorder {
             };
             let body_path = path_of(&["world", group, &body.name]);
             let body_color = color(body.color);
+            // An object can be removed mid-run, and static data cannot be
+            // cleared: its shapes are logged at time 0 instead.
+            let is_static = body.kind == BodyKind::Link;
+            let log_shape = |path: EntityPath, shape: &dyn rerun::AsComponents| {
+                rec.log_with_static(path, is_static, shape)
+            };
             for (i, shape) in body.shapes.iter().enumerate() {
                 let shape_path = body_path.join(&path_of(&[&format!("shape_{i}")]));
-                rec.log_static(shape_path.clone(), &transform(&shape.body_from_shape))
-                    .map_err(err)?;
+                log_shape(shape_path.clone(), &transform(&shape.body_from_shape)).map_err(err)?;
                 let result = match &shape.geometry {
-                    Geometry::Box { half_extents_m } => rec.log_static(
+                    Geometry::Box { half_extents_m } => log_shape(
                         shape_path,
                         &rerun::Boxes3D::from_half_sizes([f32x3(*half_extents_m)])
                             .with_colors([body_color])
                             .with_fill_mode(rerun::FillMode::Solid),
                     ),
-                    Geometry::Sphere { radius_m } => rec.log_static(
+                    Geometry::Sphere { radius_m } => log_shape(
                         shape_path,
                         &rerun::Ellipsoids3D::from_radii([*radius_m as f32])
                             .with_colors([body_color])
@@ -335,7 +347,7 @@ impl Recorder for RerunRecorder {
                     Geometry::Cylinder {
                         radius_m,
                         half_height_m,
-                    } => rec.log_static(
+                    } => log_shape(
                         shape_path,
                         &rerun::Cylinders3D::from_lengths_and_radii(
                             [2.0 * *half_height_m as f32],
@@ -348,7 +360,7 @@ impl Recorder for RerunRecorder {
                         half_height_m,
                     } => {
                         let h = *half_height_m as f32;
-                        rec.log_static(
+                        log_shape(
                             shape_path,
                             &rerun::Capsules3D::from_endpoints_and_radii(
                                 [[0.0, 0.0, -h]],
@@ -361,7 +373,7 @@ impl Recorder for RerunRecorder {
                     Geometry::Mesh {
                         vertices_m,
                         triangles,
-                    } => rec.log_static(
+                    } => log_shape(
                         shape_path,
                         &rerun::Mesh3D::new(vertices_m.iter().map(|v| f32x3(*v)))
                             .with_triangle_indices(
@@ -371,7 +383,7 @@ impl Recorder for RerunRecorder {
                             )
                             .with_albedo_factor(body_color.0),
                     ),
-                    Geometry::Plane => rec.log_static(
+                    Geometry::Plane => log_shape(
                         shape_path,
                         &rerun::Boxes3D::from_centers_and_half_sizes(
                             [[0.0, 0.0, -0.0005]],
@@ -412,6 +424,7 @@ impl Recorder for RerunRecorder {
             &rerun::Arrows3D::update_fields().with_colors([rerun::Color::from_rgb(230, 60, 40)]),
         )
         .map_err(err)?;
+        self.removed = vec![false; body_paths.len()];
         let mut transform_paths = body_paths;
         transform_paths.push(path_of(&["world", "tool"]));
         self.pending.translations_m = vec![Vec::new(); transform_paths.len()];
@@ -446,15 +459,40 @@ impl Recorder for RerunRecorder {
     fn tick(&mut self, sample: &TickSample) -> Result<(), RecordError> {
         self.set_time(sample.tick, sample.time_secs)?;
         self.last_tick = (sample.tick, sample.time_secs);
+        let newly_removed = |(i, (pose, removed)): (usize, (&Option<_>, &bool))| {
+            (pose.is_none() && !removed).then_some(i)
+        };
+        let mut removals = sample
+            .body_poses
+            .iter()
+            .zip(&self.removed)
+            .enumerate()
+            .filter_map(newly_removed)
+            .peekable();
+        if removals.peek().is_some() {
+            let removals: Vec<usize> = removals.collect();
+            // Send what the body still has, so that every buffered column
+            // has a row for every buffered tick; from now on it has none.
+            self.send_pending()?;
+            for i in removals {
+                self.removed[i] = true;
+                self.rec()?
+                    .log(self.transform_paths[i].clone(), &rerun::Clear::recursive())
+                    .map_err(|e| self.error(e))?;
+            }
+        }
         let p = &mut self.pending;
         p.ticks.push(sample.tick as i64);
         p.times_secs.push(sample.time_secs);
-        let poses = sample.body_poses.iter().chain([&sample.tool_pose]);
+        let poses = sample.body_poses.iter().map(Option::as_ref);
+        let poses = poses.chain([Some(&sample.tool_pose)]);
         for ((pose, translations), rotations) in
             poses.zip(&mut p.translations_m).zip(&mut p.rotations_xyzw)
         {
-            translations.push(f32x3(pose.translation));
-            rotations.push(pose.rotation_xyzw.map(|x| x as f32));
+            if let Some(pose) = pose {
+                translations.push(f32x3(pose.translation));
+                rotations.push(pose.rotation_xyzw.map(|x| x as f32));
+            }
         }
         let tool_m = f32x3(sample.tool_pose.translation);
         p.tool_m.push(tool_m);

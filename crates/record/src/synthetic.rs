@@ -113,7 +113,7 @@ pub fn sample(tick: u64, dt_secs: f64) -> TickSample {
     TickSample {
         tick,
         time_secs: t,
-        body_poses: (0..BODIES).map(pose).collect(),
+        body_poses: (0..BODIES).map(|i| Some(pose(i))).collect(),
         tool_pose: pose(BODIES),
         force_sensor_n: [0.1 * s, 0.1 * c, force_z],
         torque_sensor_nm: [0.01 * s, 0.0, 0.0],

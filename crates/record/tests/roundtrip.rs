@@ -395,3 +395,83 @@ fn both_sinks_fit_in_a_fanout() {
         written
     );
 }
+
+/// A `remove` fault takes a body out of the world mid-run: its pose is then
+/// `None`. Regression test: the rerun sink put the tool's pose into the
+/// removed body's column and then failed every batch ("All timelines in a
+/// chunk must have the same number of timestamps"); the MCAP sink sent the
+/// removed body's stale frame.
+#[test]
+fn a_body_removed_mid_run_leaves_both_files_consistent() {
+    const REMOVED_AT: u64 = 150;
+    let dir = tempfile::tempdir().expect("tempdir");
+    let header = synthetic::header(DT_SECS);
+    let removed = header.bodies.len() - 1;
+    let removed_name = header.bodies[removed].name.clone();
+    let mcap_path = dir.path().join("run.mcap");
+    let rrd_path = dir.path().join("run.rrd");
+    let mut fan = taskgram_record::Fanout::default();
+    fan.sinks
+        .push(Box::new(McapRecorder::create(&mcap_path).expect("mcap")));
+    fan.sinks.push(Box::new(
+        RerunRecorder::create(&rrd_path, "taskgram_test").expect("rerun"),
+    ));
+    fan.begin(&header).expect("begin");
+    for tick in 0..TICKS {
+        let mut sample = synthetic::sample(tick, DT_SECS);
+        if tick >= REMOVED_AT {
+            sample.body_poses[removed] = None;
+        }
+        fan.tick(&sample).expect("every tick records");
+    }
+    fan.finish(&synthetic::summary(TICKS, DT_SECS))
+        .expect("finish");
+    drop(fan);
+
+    let bytes = std::fs::read(&mcap_path).expect("read");
+    let by_topic = messages_by_topic(&bytes);
+    let frames: Vec<Vec<String>> = by_topic[TOPIC_TF]
+        .iter()
+        .map(|data| {
+            let tf = foxglove::messages::FrameTransforms::decode(data.as_slice()).expect("tf");
+            tf.transforms
+                .into_iter()
+                .map(|t| t.child_frame_id)
+                .collect()
+        })
+        .collect();
+    assert_eq!(frames.len() as u64, TICKS);
+    let before = &frames[REMOVED_AT as usize - 1];
+    let after = &frames[REMOVED_AT as usize];
+    assert!(before.contains(&removed_name));
+    assert_eq!(after.len(), before.len() - 1, "{after:?}");
+    assert!(
+        !after.contains(&removed_name),
+        "no frame for a removed body"
+    );
+    let deletions: Vec<String> = by_topic[TOPIC_SCENE]
+        .iter()
+        .flat_map(|data| {
+            let update = foxglove::messages::SceneUpdate::decode(data.as_slice()).expect("scene");
+            update.deletions.into_iter().map(|d| d.id)
+        })
+        .collect();
+    assert_eq!(
+        deletions,
+        std::slice::from_ref(&removed_name),
+        "its geometry leaves the scene"
+    );
+
+    let (entities, _) = rrd_entities(&rrd_path);
+    let object = |name: &str| format!("/world/objects/{name}");
+    assert_eq!(
+        entities[&object(&removed_name)].1 as u64,
+        REMOVED_AT + 1,
+        "its transforms, then a Clear"
+    );
+    assert_eq!(
+        entities["/world/tool"].1 as u64, TICKS,
+        "the tool keeps its own column"
+    );
+    assert_eq!(entities["/plots/force/z"].1 as u64, TICKS);
+}

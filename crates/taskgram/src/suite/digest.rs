@@ -142,7 +142,10 @@ impl Recorder for DigestRecorder {
         h.f64(s.time_secs);
         h.u64(s.body_poses.len() as u64);
         for p in &s.body_poses {
-            h.pose(p);
+            h.u64(u64::from(p.is_some()));
+            if let Some(p) = p {
+                h.pose(p);
+            }
         }
         h.pose(&s.tool_pose);
         h.f64s(&s.force_sensor_n);
