@@ -40,6 +40,7 @@ def main() -> int:
         first = {}
         events, logs = [], []
         frames = set()
+        deleted = set()
         for schema, channel, message, decoded in reader.iter_decoded_messages():
             counts[channel.topic] += 1
             first.setdefault(channel.topic, (schema.name, decoded))
@@ -47,6 +48,8 @@ def main() -> int:
                 frames.update(
                     (t.parent_frame_id, t.child_frame_id) for t in decoded.transforms
                 )
+            elif channel.topic == "/scene":
+                deleted.update(d.id for d in decoded.deletions)
             elif channel.topic == "/taskgram/events":
                 events.append((decoded.tick, decoded.label))
             elif channel.topic == "/log":
@@ -76,8 +79,9 @@ def main() -> int:
                 len(e.cubes) + len(e.spheres) + len(e.cylinders) + len(e.triangles)
                 for e in scene.entities
             )
-            print(f"/scene: {len(ids)} entities, {shapes} primitives")
-            missing = [i for i in ids if i not in {c for _, c in frames}]
+            print(f"/scene: {len(ids)} entities, {shapes} primitives; deleted: {sorted(deleted)}")
+            # A body removed from the world (a `remove` fault) is deleted instead.
+            missing = [i for i in ids if i not in {c for _, c in frames} | deleted]
             if missing:
                 failures.append(f"/scene entities without a /tf frame: {missing}")
         trace = [label for _, label in events]

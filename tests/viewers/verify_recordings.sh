@@ -25,9 +25,12 @@ has() {
 "$taskgram" run scenarios/paper-fig1/nominal.toml --mcap "$out/run.mcap" --rrd "$out/run.rrd" >/dev/null
 "$taskgram" run scenarios/paper-fig1/q-push.toml --log-every 1 \
     --mcap "$out/fail.mcap" --rrd "$out/fail.rrd" >/dev/null
+# A remove fault: the wall leaves the world at t = 0.
+"$taskgram" run scenarios/paper-fig1/r-no-wall.toml \
+    --mcap "$out/removed.mcap" --rrd "$out/removed.rrd" >/dev/null
 
 echo "== rerun rrd verify"
-rerun rrd verify "$out/run.rrd" "$out/fail.rrd" || fail "rerun rrd verify"
+rerun rrd verify "$out/run.rrd" "$out/fail.rrd" "$out/removed.rrd" || fail "rerun rrd verify"
 
 echo "== rerun rrd print: the entities the README promises"
 rerun rrd print "$out/run.rrd" >"$out/run.txt" 2>&1 || fail "rerun rrd print"
@@ -44,9 +47,13 @@ has "$out/run.txt" /events TextLog:level
 has "$out/run.txt" /active_task StateChange:state
 has "$out/run.txt" /run/program TextDocument:text
 grep -q "/viewport - data columns" "$out/run.txt" || fail "no blueprint viewport"
+rerun rrd print "$out/removed.rrd" >"$out/removed.txt" 2>&1 || fail "rerun rrd print"
+has "$out/removed.txt" /world/tool Transform3D:translation
+has "$out/removed.txt" /world/objects/wall Clear:is_recursive
 
 echo "== rerun mcap check"
 rerun mcap check "$out/run.mcap" || fail "rerun mcap check"
+rerun mcap check "$out/removed.mcap" >/dev/null || fail "rerun mcap check (removed)"
 
 echo "== rerun mcap convert: what rerun's importer makes of the MCAP"
 rerun mcap convert "$out/run.mcap" -o "$out/from-mcap.rrd" 2>/dev/null || fail "rerun mcap convert"
@@ -60,10 +67,13 @@ has "$out/from-mcap.txt" /scene foxglove.SceneUpdate:message
 if grep -q "McapMessage:data" "$out/from-mcap.txt"; then
     fail "rerun's importer fell back to raw blobs for some channel"
 fi
+rerun mcap convert "$out/removed.mcap" -o "$out/removed-from-mcap.rrd" 2>/dev/null || fail "rerun mcap convert (removed)"
+rerun rrd verify "$out/removed-from-mcap.rrd" || fail "rerun rrd verify (converted, removed)"
 
 echo "== every MCAP message decoded from its own schema (as Foxglove does)"
 python3 tests/viewers/decode_mcap.py "$out/run.mcap" || fail "decode_mcap.py run.mcap"
 python3 tests/viewers/decode_mcap.py "$out/fail.mcap" >/dev/null || fail "decode_mcap.py fail.mcap"
+python3 tests/viewers/decode_mcap.py "$out/removed.mcap" >/dev/null || fail "decode_mcap.py removed.mcap"
 
 [ "$failed" = 0 ] && echo "all checks passed"
 exit "$failed"
