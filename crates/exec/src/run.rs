@@ -73,6 +73,9 @@ pub struct RunReport {
     pub sim_secs: f64,
     /// Tool–object normal force and position samples, for control-quality checks.
     pub stats: RunStats,
+    /// The first error a recorder reported. The run goes on without stopping
+    /// for it; the recordings may be incomplete from that point.
+    pub recording_error: Option<String>,
 }
 
 /// Per-tick samples the tests and the README's numbers use.
@@ -430,6 +433,7 @@ pub fn run_with_sim(
         ticks: sim.tick(),
         sim_secs: sim.time_secs(),
         stats,
+        recording_error: rec_error,
     }
 }
 

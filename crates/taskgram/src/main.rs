@@ -287,6 +287,10 @@ fn run(command: Command, color: bool) -> Result<i32, InputError> {
             let finished = run_cmd::execute(&sc, sim, &mut recorder, cfg.log_every, Some(stop));
             run_cmd::print(&sc, &finished, format, &mut out).map_err(io)?;
             out.flush().map_err(io)?;
+            if let Some(e) = &finished.report.recording_error {
+                // Said once, here; the MCAP summary also records it.
+                let _ = writeln!(err, "warning: the recording is incomplete: {e}");
+            }
             if cfg.spawn
                 && let Some(rrd) = &cfg.rrd
                 && let Err(e) = taskgram_record::spawn_viewer(rrd)

@@ -106,6 +106,7 @@ pub fn report_json(scenario: &Scenario, f: &Finished) -> serde_json::Value {
         "end": end_kind(&r.end),
         "message": end_text(&r.end),
         "defect": r.defect,
+        "recording_error": r.recording_error,
         "sim_secs": r.sim_secs,
         "ticks": r.ticks,
         "wall_secs": f.wall_secs,
