@@ -106,6 +106,24 @@ struct Pending {
     margins: Vec<Series>,
 }
 
+impl Pending {
+    /// Empties every buffer, keeping its capacity.
+    fn clear(&mut self) {
+        self.ticks.clear();
+        self.times_secs.clear();
+        self.translations_m.iter_mut().for_each(Vec::clear);
+        self.rotations_xyzw.iter_mut().for_each(Vec::clear);
+        self.tool_m.clear();
+        self.force_world_n.clear();
+        self.joints_rad.iter_mut().for_each(Vec::clear);
+        for series in &mut self.margins {
+            series.ticks.clear();
+            series.times_secs.clear();
+            series.values.clear();
+        }
+    }
+}
+
 struct Series {
     path: EntityPath,
     ticks: Vec<i64>,
@@ -221,8 +239,16 @@ impl RerunRecorder {
             .map_err(|e| self.error(e))
     }
 
-    /// Sends the buffered per-tick data, one chunk per entity.
+    /// Sends the buffered per-tick data, one chunk per entity. The buffers
+    /// are emptied even when a send fails, so that a failure loses one batch
+    /// instead of misaligning every later one.
     fn send_pending(&mut self) -> Result<(), RecordError> {
+        let result = self.try_send_pending();
+        self.pending.clear();
+        result
+    }
+
+    fn try_send_pending(&mut self) -> Result<(), RecordError> {
         let rec = self.rec()?.clone();
         let path = self.path.clone();
         let err = |e: &dyn std::fmt::Display| RecordError::Rerun {
