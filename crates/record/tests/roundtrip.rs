@@ -193,7 +193,14 @@ fn dropped_recorders_finish_their_files() {
     let summary = run.summary.expect("the drop wrote a summary");
     assert_eq!(summary.outcome, "aborted");
     assert_eq!(summary.ticks, 49);
-    assert!(rrd_entities(&rrd_path).0.contains_key("/run/summary"));
+    let (entities, _) = rrd_entities(&rrd_path);
+    assert!(entities.contains_key("/run/summary"));
+    // The rerun sink buffers per-tick data between batches: dropping it sends them.
+    assert_eq!(
+        entities["/world/tool"].1, 50,
+        "every buffered tick is in the file"
+    );
+    assert_eq!(entities["/plots/force/z"].1, 50);
 }
 
 #[test]
@@ -247,6 +254,65 @@ fn rrd_entities(path: &Path) -> (BTreeMap<String, (BTreeSet<String>, usize)>, bo
     (entities, blueprint)
 }
 
+/// Entity path → the most points any logged version of its first line strip had.
+fn rrd_strip_points(path: &Path, prefix: &str) -> BTreeMap<String, usize> {
+    use re_log_encoding::DecoderApp;
+    use rerun::log::LogMsg;
+    let file = std::io::BufReader::new(std::fs::File::open(path).expect("open"));
+    let component = rerun::LineStrips3D::descriptor_strips().component;
+    let mut points = BTreeMap::new();
+    for msg in DecoderApp::decode_eager(file).expect("an rrd file") {
+        if let LogMsg::ArrowMsg(store_id, arrow) = msg.expect("decodes")
+            && store_id.kind() == rerun::StoreKind::Recording
+        {
+            let chunk = re_chunk::Chunk::from_arrow_msg(&arrow).expect("chunk");
+            let entity = chunk.entity_path().to_string();
+            if !entity.starts_with(prefix) {
+                continue;
+            }
+            for strips in chunk.iter_component::<rerun::components::LineStrip3D>(component) {
+                let n = strips.first().map_or(0, |strip| strip.0.len());
+                let most = points.entry(entity.clone()).or_insert(0);
+                *most = n.max(*most);
+            }
+        }
+    }
+    points
+}
+
+/// The tool's path is logged as strips of at most `TOOL_PATH_STRIP_POINTS`
+/// points, each starting at the point where the previous one ended, so
+/// re-logging the open strip never costs the whole path. Together they hold
+/// every logged position.
+#[test]
+fn rrd_tool_path_is_strips_that_join() {
+    use taskgram_record::rerun_sink::TOOL_PATH_STRIP_POINTS;
+    const LONG_TICKS: u64 = 2500;
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("run.rrd");
+    let mut recorder = RerunRecorder::create(&path, "taskgram_test").expect("create");
+    synthetic::drive(&mut recorder, LONG_TICKS, DT_SECS, 1).expect("drive");
+    recorder
+        .finish(&synthetic::summary(LONG_TICKS, DT_SECS))
+        .expect("finish");
+    drop(recorder);
+
+    let strips = rrd_strip_points(&path, "/world/tool_path/");
+    let full = TOOL_PATH_STRIP_POINTS;
+    // 1000 points, then 999 new ones after the shared first point, then the rest.
+    let last = LONG_TICKS as usize - (2 * full - 1) + 1;
+    assert_eq!(
+        strips,
+        BTreeMap::from([
+            ("/world/tool_path/0".to_owned(), full),
+            ("/world/tool_path/1".to_owned(), full),
+            ("/world/tool_path/2".to_owned(), last),
+        ])
+    );
+    let distinct: usize = strips.values().sum::<usize>() - (strips.len() - 1);
+    assert_eq!(distinct as u64, LONG_TICKS, "every logged position, once");
+}
+
 #[test]
 fn rrd_decodes_and_holds_the_entities() {
     let dir = tempfile::tempdir().expect("tempdir");
@@ -279,7 +345,7 @@ fn rrd_decodes_and_holds_the_entities() {
     has("/world/objects/ground/shape_0", "Boxes3D");
     has("/world/tool", "Transform3D");
     has("/world/tool/label", "Points3D");
-    has("/world/tool_path", "LineStrips3D");
+    has("/world/tool_path/0", "LineStrips3D");
     has("/world/wrist_force", "Arrows3D");
     has("/plots/force/z", "Scalars");
     has("/plots/margin/G_Approach", "Scalars");
@@ -328,4 +394,84 @@ fn both_sinks_fit_in_a_fanout() {
         read_trace(&dir.path().join("f.mcap")).expect("read").events,
         written
     );
+}
+
+/// A `remove` fault takes a body out of the world mid-run: its pose is then
+/// `None`. Regression test: the rerun sink put the tool's pose into the
+/// removed body's column and then failed every batch ("All timelines in a
+/// chunk must have the same number of timestamps"); the MCAP sink sent the
+/// removed body's stale frame.
+#[test]
+fn a_body_removed_mid_run_leaves_both_files_consistent() {
+    const REMOVED_AT: u64 = 150;
+    let dir = tempfile::tempdir().expect("tempdir");
+    let header = synthetic::header(DT_SECS);
+    let removed = header.bodies.len() - 1;
+    let removed_name = header.bodies[removed].name.clone();
+    let mcap_path = dir.path().join("run.mcap");
+    let rrd_path = dir.path().join("run.rrd");
+    let mut fan = taskgram_record::Fanout::default();
+    fan.sinks
+        .push(Box::new(McapRecorder::create(&mcap_path).expect("mcap")));
+    fan.sinks.push(Box::new(
+        RerunRecorder::create(&rrd_path, "taskgram_test").expect("rerun"),
+    ));
+    fan.begin(&header).expect("begin");
+    for tick in 0..TICKS {
+        let mut sample = synthetic::sample(tick, DT_SECS);
+        if tick >= REMOVED_AT {
+            sample.body_poses[removed] = None;
+        }
+        fan.tick(&sample).expect("every tick records");
+    }
+    fan.finish(&synthetic::summary(TICKS, DT_SECS))
+        .expect("finish");
+    drop(fan);
+
+    let bytes = std::fs::read(&mcap_path).expect("read");
+    let by_topic = messages_by_topic(&bytes);
+    let frames: Vec<Vec<String>> = by_topic[TOPIC_TF]
+        .iter()
+        .map(|data| {
+            let tf = foxglove::messages::FrameTransforms::decode(data.as_slice()).expect("tf");
+            tf.transforms
+                .into_iter()
+                .map(|t| t.child_frame_id)
+                .collect()
+        })
+        .collect();
+    assert_eq!(frames.len() as u64, TICKS);
+    let before = &frames[REMOVED_AT as usize - 1];
+    let after = &frames[REMOVED_AT as usize];
+    assert!(before.contains(&removed_name));
+    assert_eq!(after.len(), before.len() - 1, "{after:?}");
+    assert!(
+        !after.contains(&removed_name),
+        "no frame for a removed body"
+    );
+    let deletions: Vec<String> = by_topic[TOPIC_SCENE]
+        .iter()
+        .flat_map(|data| {
+            let update = foxglove::messages::SceneUpdate::decode(data.as_slice()).expect("scene");
+            update.deletions.into_iter().map(|d| d.id)
+        })
+        .collect();
+    assert_eq!(
+        deletions,
+        std::slice::from_ref(&removed_name),
+        "its geometry leaves the scene"
+    );
+
+    let (entities, _) = rrd_entities(&rrd_path);
+    let object = |name: &str| format!("/world/objects/{name}");
+    assert_eq!(
+        entities[&object(&removed_name)].1 as u64,
+        REMOVED_AT + 1,
+        "its transforms, then a Clear"
+    );
+    assert_eq!(
+        entities["/world/tool"].1 as u64, TICKS,
+        "the tool keeps its own column"
+    );
+    assert_eq!(entities["/plots/force/z"].1 as u64, TICKS);
 }
