@@ -37,7 +37,8 @@ impl Recorder for Diag {
         if s.time_secs < self.from || s.time_secs > self.to || !s.tick.is_multiple_of(self.every) {
             return Ok(());
         }
-        let Some(p) = s.body_poses.get(self.index) else {
+        // A body removed by a fault has no pose.
+        let Some(Some(p)) = s.body_poses.get(self.index) else {
             return Ok(());
         };
         let t = &s.tool_pose;

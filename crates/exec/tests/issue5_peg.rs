@@ -63,7 +63,7 @@ impl Recorder for PegTrack {
         Ok(())
     }
     fn tick(&mut self, sample: &TickSample) -> Result<(), RecordError> {
-        if let Some(p) = self.index.and_then(|i| sample.body_poses.get(i)) {
+        if let Some(p) = self.index.and_then(|i| sample.body_poses.get(i)?.as_ref()) {
             self.positions.push((sample.tick, p.translation));
         }
         Ok(())
