@@ -596,16 +596,24 @@ fn header(scenario: &Scenario, sim: &Sim) -> rec::RunHeader {
                 .collect(),
         })
         .collect();
+    // Attachments are named as the scenario names its files (the scenario by its file name,
+    // the program and the URDF by the paths written in it, relative to the scenario), so a
+    // recording neither carries the paths of the machine it was made on nor depends on the
+    // directory the run was started from.
+    let scenario_name = scenario.path.file_name().map_or_else(
+        || scenario.path.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    );
     let mut attachments = vec![
-        (scenario.path.display().to_string(), scenario.text.clone()),
+        (scenario_name, scenario.text.clone()),
         (
-            scenario.program_path.display().to_string(),
+            scenario.file.program.clone(),
             scenario.program_source.text.clone(),
         ),
     ];
     let urdf = scenario.dir().join(&scenario.file.world.robot.urdf);
     if let Ok(text) = std::fs::read_to_string(&urdf) {
-        attachments.push((urdf.display().to_string(), text));
+        attachments.push((scenario.file.world.robot.urdf.display().to_string(), text));
     }
     rec::RunHeader {
         scenario_name: scenario.name.clone(),

@@ -92,7 +92,7 @@ taskgram run scenarios/paper-fig1/nominal.toml --mcap run.mcap --rrd run.rrd\n  
 taskgram run scenarios/paper-fig1/nominal.toml --mcap run.mcap --log-every 1   # every 1 ms tick\n\n\
 Open run.rrd with the rerun viewer (pip install rerun-sdk==0.36.3; `rerun run.rrd`), run.mcap with Foxglove.\n\
 Ctrl-C stops the run cleanly: the recordings are closed and the partial result printed.\n\n\
-Exit status: 0 when the trace is a member and matches the expectation, 1 otherwise, 2 bad input."
+Exit status: 0 when the trace is a member, matches the expectation and every recording was written in full; 1 otherwise; 2 bad input."
     )]
     Run {
         /// The scenario file (.toml).
@@ -297,7 +297,8 @@ fn run(command: Command, color: bool) -> Result<i32, InputError> {
             {
                 let _ = writeln!(err, "{e}");
             }
-            if finished.report.passed() {
+            // A recording that lost data is a failed run: the user asked for the evidence.
+            if finished.report.passed() && finished.report.recording_error.is_none() {
                 exit::OK
             } else {
                 exit::FAIL

@@ -79,6 +79,34 @@ fn an_exploding_simulation_ends_the_run_at_its_tick_and_the_mcap_is_finalized() 
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// A disk that fills up: the run still ends and reports its trace, but the
+/// recording lost data, which the user is told of and which fails the run.
+#[test]
+#[cfg(target_os = "linux")]
+fn a_recording_that_cannot_be_written_fails_a_run_that_otherwise_passed() {
+    let out = Command::new(env!("CARGO_BIN_EXE_taskgram"))
+        .arg("run")
+        .arg(repo().join("scenarios/paper-fig1/nominal.toml"))
+        .args(["--format", "json", "--mcap", "/dev/full"])
+        .env("NO_COLOR", "1")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(report["outcome"], "success", "{report}");
+    assert_eq!(report["expected_ok"], true, "{report}");
+    let error = report["recording_error"]
+        .as_str()
+        .expect("a recording error");
+    assert!(error.contains("/dev/full"), "{error}");
+    assert!(
+        stderr.contains("warning: the recording is incomplete: "),
+        "{stderr}"
+    );
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+}
+
 #[test]
 fn ctrl_c_stops_a_run_prints_the_partial_result_and_finalizes_the_mcap() {
     let dir = scratch("interrupt");

@@ -99,7 +99,18 @@ fn a_recorded_run_reads_back_with_its_trace() {
         "the trace read back equals the trace the run printed"
     );
     assert!(run.program_text.contains("grammar T"));
-    assert!(run.attachments.iter().any(|(n, _)| n.ends_with(".urdf")));
+    // The scenario was given by an absolute path: the attachments are still named as the
+    // scenario names its files, not by paths of this machine.
+    let names: Vec<&str> = run.attachments.iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(
+        names,
+        [
+            "q-push.toml",
+            "fig1.task",
+            "../../robots/ur5e_probe/ur5e_probe.urdf"
+        ],
+        "attachment names"
+    );
     assert_eq!(
         run.summary.as_ref().map(|s| s.outcome.as_str()),
         Some("failure")
