@@ -123,51 +123,165 @@ pub fn run(
 /// grammar, a time limit, divergence, an interrupt), the recorder gets its summary.
 pub fn run_with_sim(
     scenario: &Scenario,
-    mut sim: Sim,
+    sim: Sim,
     recorder: &mut dyn Recorder,
     opts: &RunOptions,
 ) -> RunReport {
-    let header = header(scenario, &sim);
-    // A recorder that fails does not stop the run; its first error is reported.
-    let mut rec_error: Option<String> = None;
-    let record = |rec_error: &mut Option<String>, r: Result<(), rec::RecordError>| {
-        if let Err(e) = r
-            && rec_error.is_none()
-        {
-            *rec_error = Some(e.to_string());
+    let mut run = Run::start(scenario, sim, recorder, opts.clone());
+    while run.tick(recorder).is_none() {}
+    run.finish(recorder)
+}
+
+/// A run driven one control tick at a time: [`run_with_sim`] is `start`, `tick` until it
+/// returns the end, then `finish`. Benchmarks use it to measure ticks of a scenario mid-way
+/// ([`Run::sim_mut`] exposes the world, e.g. to step its physics alone from the same state).
+pub struct Run<'s> {
+    scenario: &'s Scenario,
+    sim: Sim,
+    /// The recording's bodies, in the header's order: every tick sample lists their poses.
+    header_bodies: Vec<rec::Body>,
+    opts: RunOptions,
+    rec_error: Option<String>,
+    checker: Checker<'s>,
+    defect: Option<String>,
+    interp: Interp<'s>,
+    faults: Vec<(f64, &'s Fault)>,
+    next_fault: usize,
+    forces: Vec<(f64, Vector3<f64>)>,
+    released: bool,
+    stats: RunStats,
+    seen_events: usize,
+    monitored: Vec<Monitored>,
+    sensed: Sensed,
+    status: Status,
+    end: Option<RunEnd>,
+}
+
+impl std::fmt::Debug for Run<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Run")
+            .field("scenario", &self.scenario.name)
+            .field("tick", &self.sim.tick())
+            .field("end", &self.end)
+            .finish_non_exhaustive()
+    }
+}
+
+/// A recorder that fails does not stop the run; its first error is reported.
+fn record(rec_error: &mut Option<String>, r: Result<(), rec::RecordError>) {
+    if let Err(e) = r
+        && rec_error.is_none()
+    {
+        *rec_error = Some(e.to_string());
+    }
+}
+
+impl<'s> Run<'s> {
+    /// Writes the recording's header and does the interpreter's zero-time work before the
+    /// first tick.
+    pub fn start(
+        scenario: &'s Scenario,
+        sim: Sim,
+        recorder: &mut dyn Recorder,
+        opts: RunOptions,
+    ) -> Run<'s> {
+        let header = header(scenario, &sim);
+        let mut rec_error: Option<String> = None;
+        record(&mut rec_error, recorder.begin(&header));
+        let lang = &scenario.analysis.language;
+        let mut faults: Vec<(f64, &Fault)> = scenario
+            .file
+            .faults
+            .iter()
+            .map(|f| (f.at_secs(), f))
+            .collect();
+        faults.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut interp = Interp::new(&scenario.program, &scenario.plans);
+        let sensed = Sensed::read(&sim);
+        let status = interp.advance(&sim, &sensed);
+        Run {
+            scenario,
+            sim,
+            header_bodies: header.bodies,
+            opts,
+            rec_error,
+            checker: Checker::new(lang),
+            defect: None,
+            interp,
+            faults,
+            next_fault: 0,
+            forces: Vec::new(),
+            released: false,
+            stats: RunStats::default(),
+            seen_events: 0,
+            monitored: Vec::new(),
+            sensed,
+            status,
+            end: None,
         }
-    };
-    record(&mut rec_error, recorder.begin(&header));
-    let lang = &scenario.analysis.language;
-    let mut checker = Checker::new(lang);
-    let mut defect: Option<String> = None;
-    let mut interp = Interp::new(&scenario.program, &scenario.plans);
-    let max_sim_secs = scenario.file.run.max_sim_secs;
-    let mut faults: Vec<(f64, &Fault)> = scenario
-        .file
-        .faults
-        .iter()
-        .map(|f| (f.at_secs(), f))
-        .collect();
-    faults.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let mut next_fault = 0;
-    let mut forces: Vec<(f64, Vector3<f64>)> = Vec::new();
-    let mut released = false;
-    let mut stats = RunStats::default();
-    let mut seen_events = 0;
-    let mut monitored: Vec<Monitored> = Vec::new();
-    let mut sensed = Sensed::read(&sim);
-    let mut status = interp.advance(&sim, &sensed);
-    let end = loop {
+    }
+
+    /// The simulated world.
+    pub fn sim(&self) -> &Sim {
+        &self.sim
+    }
+
+    /// The simulated world, mutable: for benchmarks that step it outside the run.
+    #[doc(hidden)]
+    pub fn sim_mut(&mut self) -> &mut Sim {
+        &mut self.sim
+    }
+
+    /// The events of the trace so far.
+    pub fn events(&self) -> &[TraceEvent] {
+        &self.interp.events
+    }
+
+    /// Names of the running servos and composites.
+    pub fn running_tasks(&self) -> Vec<&'s str> {
+        self.interp
+            .running()
+            .iter()
+            .map(|(t, _)| self.scenario.plans.task(*t).name.as_str())
+            .collect()
+    }
+
+    /// What the sensors read at the last tick.
+    pub fn sensed(&self) -> &Sensed {
+        &self.sensed
+    }
+
+    /// One control tick: feed the new events to the membership check and the recorder, then
+    /// (unless the run has ended) commands, faults, one simulator step, monitors. Returns the
+    /// end once the run has ended; further calls do nothing.
+    pub fn tick(&mut self, recorder: &mut dyn Recorder) -> Option<&RunEnd> {
+        if self.end.is_none() {
+            self.end = self.tick_inner(recorder);
+        }
+        self.end.as_ref()
+    }
+
+    fn tick_inner(&mut self, recorder: &mut dyn Recorder) -> Option<RunEnd> {
+        let scenario = self.scenario;
+        let lang = &scenario.analysis.language;
+        let sim = &mut self.sim;
+        let interp = &mut self.interp;
+        let checker = &mut self.checker;
+        let defect = &mut self.defect;
+        let rec_error = &mut self.rec_error;
+        let opts = &self.opts;
+        let faults = &self.faults;
+        let forces = &mut self.forces;
+        let monitored = &mut self.monitored;
         // Feed the new events to the membership check and the recorder.
-        for e in &interp.events[seen_events..] {
+        for e in &interp.events[self.seen_events..] {
             if defect.is_none() {
                 match lang.label(&e.label) {
                     Some(l) if checker.feed(l) => {}
                     _ => {
                         let expected: Vec<&str> =
                             checker.expected().iter().map(|l| lang.name(*l)).collect();
-                        defect = Some(format!(
+                        *defect = Some(format!(
                             "event {} `{}` at t = {:.3} s left the predicted language (expected one of: {})",
                             checker.matched() + 1,
                             e.label,
@@ -177,48 +291,45 @@ pub fn run_with_sim(
                     }
                 }
             }
-            record(&mut rec_error, recorder.event(&event_record(e)));
+            record(rec_error, recorder.event(&event_record(e)));
         }
-        seen_events = interp.events.len();
-        if status != Status::Running {
-            break RunEnd::Finished(if status == Status::Succeeded {
+        self.seen_events = interp.events.len();
+        if self.status != Status::Running {
+            return Some(RunEnd::Finished(if self.status == Status::Succeeded {
                 Outcome::Success
             } else {
                 Outcome::Failure
-            });
+            }));
         }
         if opts
             .stop
             .as_ref()
             .is_some_and(|s| s.load(Ordering::Relaxed))
         {
-            break RunEnd::Interrupted;
+            return Some(RunEnd::Interrupted);
         }
         // Time limits: a servo or composite past its timeout, or the run past its limit.
+        let max_sim_secs = scenario.file.run.max_sim_secs;
         let now = sim.time_secs();
-        let mut timed_out = None;
         for (t, started) in interp.running() {
             if let Some(limit) = scenario.plans.task(t).timeout_secs
                 && now - started >= limit - 0.5 * sim.dt_secs()
             {
-                timed_out = Some(RunEnd::Timeout {
+                return Some(RunEnd::Timeout {
                     task: Some(scenario.plans.task(t).name.clone()),
                     after_secs: limit,
                 });
-                break;
             }
         }
-        if let Some(t) = timed_out {
-            break t;
-        }
         if now >= max_sim_secs - 0.5 * sim.dt_secs() {
-            break RunEnd::Timeout {
+            return Some(RunEnd::Timeout {
                 task: None,
                 after_secs: max_sim_secs,
-            };
+            });
         }
+        let sensed = &self.sensed;
         // Commands of the running servos, merged per axis; unowned axes are held.
-        let commands = interp.commands(&sensed);
+        let commands = interp.commands(sensed);
         let mut twist = [0.0; 6];
         let mut joints = None;
         let mut gripper = None;
@@ -249,9 +360,9 @@ pub fn run_with_sim(
                 ],
             });
         }
-        if let Some(message) = runaway_command(&commands, &twist, joints.as_deref(), scenario, &sim)
+        if let Some(message) = runaway_command(&commands, &twist, joints.as_deref(), scenario, sim)
         {
-            break RunEnd::Diverged { message };
+            return Some(RunEnd::Diverged { message });
         }
         let applied = match &joints {
             Some(q) => sim.command_joint_velocities(q),
@@ -263,18 +374,20 @@ pub fn run_with_sim(
                 Ok(())
             }
         };
-        let applied = applied.and_then(|()| match (released, gripper) {
+        let applied = applied.and_then(|()| match (self.released, gripper) {
             (true, _) => sim.command_gripper(1.0, 200.0),
             (false, Some((w, f))) => sim.command_gripper(w, f),
             (false, None) => Ok(()),
         });
         if let Err(e) = applied {
-            break RunEnd::SimError(e.to_string());
+            return Some(RunEnd::SimError(e.to_string()));
         }
         // Faults due by now, then disturbances for this step.
         let mut fault_error = None;
-        while next_fault < faults.len() && faults[next_fault].0 <= now + 0.5 * sim.dt_secs() {
-            let r = match faults[next_fault].1 {
+        while self.next_fault < faults.len()
+            && faults[self.next_fault].0 <= now + 0.5 * sim.dt_secs()
+        {
+            let r = match faults[self.next_fault].1 {
                 Fault::Remove { object, .. } => sim.remove_object(object),
                 Fault::Move {
                     object,
@@ -284,7 +397,7 @@ pub fn run_with_sim(
                 } => sim.move_object(object, *position, *rpy),
                 Fault::Add { object, .. } => sim.add_object(object),
                 Fault::Detach { .. } => {
-                    released = true;
+                    self.released = true;
                     if sim.gripper_width().is_some() {
                         sim.command_gripper(1.0, 200.0)
                     } else {
@@ -304,31 +417,33 @@ pub fn run_with_sim(
                     Ok(())
                 }
             };
-            next_fault += 1;
+            self.next_fault += 1;
             if let Err(e) = r {
                 fault_error = Some(e.to_string());
                 break;
             }
         }
         if let Some(e) = fault_error.take() {
-            break RunEnd::SimError(e);
+            return Some(RunEnd::SimError(e));
         }
         forces.retain(|(until, _)| *until > now);
-        for (_, f) in &forces {
+        for (_, f) in forces.iter() {
             sim.apply_tool_force(*f);
         }
         sim.step();
-        sensed = Sensed::read(&sim);
-        if let Some(message) = diverged(&sensed, &sim) {
-            break RunEnd::Diverged { message };
+        self.sensed = Sensed::read(sim);
+        let sensed = &self.sensed;
+        if let Some(message) = diverged(sensed, sim) {
+            return Some(RunEnd::Diverged { message });
         }
         let log = sim.tick().is_multiple_of(opts.log_every.max(1));
         monitored.clear();
-        status = interp.monitor(&sim, &sensed, Some(&mut monitored));
+        let mut status = interp.monitor(sim, sensed, Some(monitored));
         if status == Status::Running {
-            status = interp.advance(&sim, &sensed);
+            status = interp.advance(sim, sensed);
         }
-        stats.samples.push(StatSample {
+        self.status = status;
+        self.stats.samples.push(StatSample {
             time_secs: sensed.time_secs,
             tasks: interp
                 .running()
@@ -350,90 +465,110 @@ pub fn run_with_sim(
                 .map(|(t, _)| scenario.plans.task(*t).name.clone())
                 .collect();
             record(
-                &mut rec_error,
+                rec_error,
                 recorder.tick(&sample(
-                    &header.bodies,
-                    &sim,
-                    &sensed,
+                    &self.header_bodies,
+                    sim,
+                    sensed,
                     servo_commands,
-                    &monitored,
+                    monitored,
                     active,
                 )),
             );
         }
-    };
-    // Events of the last step.
-    for e in &interp.events[seen_events..] {
-        if defect.is_none() && !lang.label(&e.label).is_some_and(|l| checker.feed(l)) {
+        None
+    }
+
+    /// Feeds the events of the last step, writes the recording's summary and returns the
+    /// report. Call after [`Run::tick`] has returned the end.
+    pub fn finish(self, recorder: &mut dyn Recorder) -> RunReport {
+        let Run {
+            scenario,
+            sim,
+            mut rec_error,
+            mut checker,
+            mut defect,
+            interp,
+            seen_events,
+            stats,
+            end,
+            ..
+        } = self;
+        let end = end.unwrap_or(RunEnd::Interrupted);
+        let lang = &scenario.analysis.language;
+        // Events of the last step.
+        for e in &interp.events[seen_events..] {
+            if defect.is_none() && !lang.label(&e.label).is_some_and(|l| checker.feed(l)) {
+                defect = Some(format!(
+                    "event `{}` at t = {:.3} s left the predicted language",
+                    e.label, e.time_secs
+                ));
+            }
+            record(&mut rec_error, recorder.event(&event_record(e)));
+        }
+        let outcome = match &end {
+            RunEnd::Finished(o) => Some(*o),
+            RunEnd::Timeout { .. } => Some(Outcome::Nonterminating),
+            _ => None,
+        };
+        if let RunEnd::Timeout { task, after_secs } = &end {
+            let subject = task.clone().unwrap_or_else(|| "run".into());
+            let e = rec::EventRecord {
+                label: String::new(),
+                kind: EventKind::Timeout,
+                subject: subject.clone(),
+                tick: sim.tick(),
+                time_secs: sim.time_secs(),
+                detail: format!("`{subject}` ran past its limit of {after_secs} s"),
+            };
+            record(&mut rec_error, recorder.event(&e));
+        }
+        let trace_labels: Vec<_> = interp
+            .events
+            .iter()
+            .filter_map(|e| lang.label(&e.label))
+            .collect();
+        if defect.is_none()
+            && let Some(o) = outcome
+            && !checker.outcomes().contains(&o)
+        {
             defect = Some(format!(
-                "event `{}` at t = {:.3} s left the predicted language",
-                e.label, e.time_secs
+                "the realized trace is not a member with outcome {o} (possible: {:?})",
+                checker.outcomes()
             ));
         }
-        record(&mut rec_error, recorder.event(&event_record(e)));
-    }
-    let outcome = match &end {
-        RunEnd::Finished(o) => Some(*o),
-        RunEnd::Timeout { .. } => Some(Outcome::Nonterminating),
-        _ => None,
-    };
-    if let RunEnd::Timeout { task, after_secs } = &end {
-        let subject = task.clone().unwrap_or_else(|| "run".into());
-        let e = rec::EventRecord {
-            label: String::new(),
-            kind: EventKind::Timeout,
-            subject: subject.clone(),
-            tick: sim.tick(),
-            time_secs: sim.time_secs(),
-            detail: format!("`{subject}` ran past its limit of {after_secs} s"),
+        let point = outcome.map(|o| OutcomePoint::of_trace(lang, &trace_labels, o).name(lang));
+        let member = defect.is_none() && outcome.is_some();
+        let expectation = expectation(scenario, &interp.events, outcome, point.as_deref());
+        let summary = rec::RunSummary {
+            outcome: outcome
+                .map(|o| o.as_str().to_string())
+                .unwrap_or_else(|| "aborted".into()),
+            member,
+            ticks: sim.tick(),
+            sim_secs: sim.time_secs(),
+            error: match &end {
+                RunEnd::Diverged { message } => Some(message.clone()),
+                RunEnd::Interrupted => Some("interrupted".into()),
+                RunEnd::SimError(m) => Some(m.clone()),
+                _ => rec_error.clone(),
+            },
         };
-        record(&mut rec_error, recorder.event(&e));
-    }
-    let trace_labels: Vec<_> = interp
-        .events
-        .iter()
-        .filter_map(|e| lang.label(&e.label))
-        .collect();
-    if defect.is_none()
-        && let Some(o) = outcome
-        && !checker.outcomes().contains(&o)
-    {
-        defect = Some(format!(
-            "the realized trace is not a member with outcome {o} (possible: {:?})",
-            checker.outcomes()
-        ));
-    }
-    let point = outcome.map(|o| OutcomePoint::of_trace(lang, &trace_labels, o).name(lang));
-    let member = defect.is_none() && outcome.is_some();
-    let expectation = expectation(scenario, &interp.events, outcome, point.as_deref());
-    let summary = rec::RunSummary {
-        outcome: outcome
-            .map(|o| o.as_str().to_string())
-            .unwrap_or_else(|| "aborted".into()),
-        member,
-        ticks: sim.tick(),
-        sim_secs: sim.time_secs(),
-        error: match &end {
-            RunEnd::Diverged { message } => Some(message.clone()),
-            RunEnd::Interrupted => Some("interrupted".into()),
-            RunEnd::SimError(m) => Some(m.clone()),
-            _ => rec_error.clone(),
-        },
-    };
-    record(&mut rec_error, recorder.finish(&summary));
-    RunReport {
-        scenario: scenario.name.clone(),
-        events: interp.events,
-        end,
-        outcome,
-        point,
-        member,
-        defect,
-        expectation,
-        ticks: sim.tick(),
-        sim_secs: sim.time_secs(),
-        stats,
-        recording_error: rec_error,
+        record(&mut rec_error, recorder.finish(&summary));
+        RunReport {
+            scenario: scenario.name.clone(),
+            events: interp.events,
+            end,
+            outcome,
+            point,
+            member,
+            defect,
+            expectation,
+            ticks: sim.tick(),
+            sim_secs: sim.time_secs(),
+            stats,
+            recording_error: rec_error,
+        }
     }
 }
 
