@@ -19,7 +19,9 @@ pub mod servo;
 pub mod vocab;
 
 pub use interp::TraceEvent;
-pub use run::{NoRecorder, RunEnd, RunOptions, RunReport, run, run_with_sim};
+pub use run::{NoRecorder, Run, RunEnd, RunOptions, RunReport, run, run_with_sim};
 pub use scenario::{LoadError, Scenario};
+/// Rapier solver iterations per step when the scenario sets none.
+pub use taskgram_sim::DEFAULT_SOLVER_ITERATIONS;
 /// The simulated world a run steps; built by [`Scenario::build_sim`].
 pub use taskgram_sim::Sim;

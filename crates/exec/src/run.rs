@@ -14,7 +14,8 @@ use taskgram_traces::{Checker, Outcome, OutcomePoint};
 
 #[derive(Debug, Clone)]
 pub struct RunOptions {
-    /// Log every N-th tick to the recorder (events are always logged).
+    /// Log every N-th tick to the recorder (events are always logged); 0: log no tick, for
+    /// a recorder that keeps none (the samples are then not even built).
     pub log_every: u64,
     /// Set from another thread (Ctrl-C) to stop the run cleanly.
     pub stop: Option<Arc<AtomicBool>>,
@@ -255,13 +256,28 @@ impl<'s> Run<'s> {
     /// (unless the run has ended) commands, faults, one simulator step, monitors. Returns the
     /// end once the run has ended; further calls do nothing.
     pub fn tick(&mut self, recorder: &mut dyn Recorder) -> Option<&RunEnd> {
+        self.tick_with(recorder, &mut Sim::step)
+    }
+
+    /// [`Run::tick`] with the simulator's step done by `step` (which must call
+    /// [`Sim::step`], or its parts): for benchmarks that time the physics inside a tick.
+    #[doc(hidden)]
+    pub fn tick_with(
+        &mut self,
+        recorder: &mut dyn Recorder,
+        step: &mut dyn FnMut(&mut Sim),
+    ) -> Option<&RunEnd> {
         if self.end.is_none() {
-            self.end = self.tick_inner(recorder);
+            self.end = self.tick_inner(recorder, step);
         }
         self.end.as_ref()
     }
 
-    fn tick_inner(&mut self, recorder: &mut dyn Recorder) -> Option<RunEnd> {
+    fn tick_inner(
+        &mut self,
+        recorder: &mut dyn Recorder,
+        step: &mut dyn FnMut(&mut Sim),
+    ) -> Option<RunEnd> {
         let scenario = self.scenario;
         let lang = &scenario.analysis.language;
         let sim = &mut self.sim;
@@ -430,13 +446,13 @@ impl<'s> Run<'s> {
         for (_, f) in forces.iter() {
             sim.apply_tool_force(*f);
         }
-        sim.step();
+        step(sim);
         self.sensed = Sensed::read(sim);
         let sensed = &self.sensed;
         if let Some(message) = diverged(sensed, sim) {
             return Some(RunEnd::Diverged { message });
         }
-        let log = sim.tick().is_multiple_of(opts.log_every.max(1));
+        let log = opts.log_every > 0 && sim.tick().is_multiple_of(opts.log_every);
         monitored.clear();
         let mut status = interp.monitor(sim, sensed, Some(monitored));
         if status == Status::Running {

@@ -230,20 +230,36 @@ impl Sim {
 
     /// Advances the world by one fixed step, then updates every sensor reading.
     pub fn step(&mut self) {
+        self.begin_step();
+        self.world.step();
+        self.finish_step();
+    }
+
+    /// The part of [`Sim::step`] before rapier's step: the servo update and the tool force.
+    ///
+    /// Only for benchmarks that time rapier's step inside a real tick: `begin_step`,
+    /// [`Sim::step_physics_only`], [`Sim::finish_step`] is exactly [`Sim::step`].
+    #[doc(hidden)]
+    pub fn begin_step(&mut self) {
         self.apply_commands();
-        let tool_body = self.robot.tool.body;
         let force = self.tool_force_world_n;
         if force != Vector3::zeros() {
             let point = self.tool_pose().translation.vector;
-            if let Some(rb) = self.world.bodies.get_mut(tool_body) {
+            if let Some(rb) = self.world.bodies.get_mut(self.robot.tool.body) {
                 rb.add_force_at_point(vec_from_na(&force), vec_from_na(&point), true);
             }
         }
-        self.world.step();
-        if let Some(rb) = self.world.bodies.get_mut(tool_body) {
+    }
+
+    /// The part of [`Sim::step`] after rapier's step: the tick and every sensor reading.
+    /// See [`Sim::begin_step`].
+    #[doc(hidden)]
+    pub fn finish_step(&mut self) {
+        if let Some(rb) = self.world.bodies.get_mut(self.robot.tool.body) {
             rb.reset_forces(false);
         }
         self.tick += 1;
+        let force = self.tool_force_world_n;
         self.update_sensors(force);
         self.tool_force_world_n = Vector3::zeros();
     }

@@ -4,7 +4,7 @@ use clap::{Parser, Subcommand};
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use taskgram::commands::{analyse, check, run as run_cmd, test, trace as trace_cmd, traces};
+use taskgram::commands::{analyse, bench, check, run as run_cmd, test, trace as trace_cmd, traces};
 use taskgram::{Format, InputError, exit, load_program};
 
 #[derive(Parser, Debug)]
@@ -139,6 +139,35 @@ Exit status: 0 when the trace is a member, matches the expectation and every rec
     /// Merge the JSON reports of shards (`taskgram test --shard i/n
     /// --output FILE`) into the report of the whole suite.
     Merge(test::MergeArgs),
+    /// Measure, side by side in one run: the executor's tick against the bare physics step,
+    /// recording on against off, the real-time factor by solver iterations, analysis scaling
+    /// and peak memory (the figures of BENCHMARKS.md). Build with --release.
+    #[command(
+        after_help = "Run from the repository root:\n  cargo run --release -p taskgram -- bench\n  \
+taskgram bench --only tick --only analysis\n\n\
+Sections: tick, record, solver, analysis, memory. Tables go to stdout, progress to stderr."
+    )]
+    Bench {
+        /// The figure-1 scenario: its world, its program and its compliant slide `R`.
+        #[arg(long, default_value = "scenarios/paper-fig1/nominal.toml")]
+        scenario: PathBuf,
+        /// Where to look for the bundled programs (`.task`, searched recursively).
+        #[arg(long, default_value = "scenarios")]
+        programs: PathBuf,
+        /// Run only this section (repeatable): tick, record, solver, analysis, memory.
+        #[arg(long, value_name = "SECTION")]
+        only: Vec<String>,
+        /// Small sizes and single runs: checks the suite works; the figures mean little.
+        #[arg(long)]
+        quick: bool,
+        /// Internal: run the memory section's child in this scratch directory.
+        #[arg(long, hide = true, value_name = "DIR")]
+        memory_child: Option<PathBuf>,
+        #[arg(long, hide = true, default_value_t = 60.0)]
+        memory_secs: f64,
+        #[arg(long, hide = true)]
+        memory_log_every: Option<u64>,
+    },
 }
 
 fn main() -> ExitCode {
@@ -284,7 +313,13 @@ fn run(command: Command, color: bool) -> Result<i32, InputError> {
             let _ =
                 ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::Relaxed));
             let mut recorder = run_cmd::recorders(&cfg)?;
-            let finished = run_cmd::execute(&sc, sim, &mut recorder, cfg.log_every, Some(stop));
+            // Without a sink, no tick is logged: the per-tick samples are not even built.
+            let log_every = if recorder.sinks.is_empty() {
+                0
+            } else {
+                cfg.log_every
+            };
+            let finished = run_cmd::execute(&sc, sim, &mut recorder, log_every, Some(stop));
             run_cmd::print(&sc, &finished, format, &mut out).map_err(io)?;
             out.flush().map_err(io)?;
             if let Some(e) = &finished.report.recording_error {
@@ -312,6 +347,28 @@ fn run(command: Command, color: bool) -> Result<i32, InputError> {
         }
         Command::Test(args) => test::main(&args, &mut out)?,
         Command::Merge(args) => test::merge_main(&args, &mut out)?,
+        Command::Bench {
+            scenario,
+            programs,
+            only,
+            quick,
+            memory_child,
+            memory_secs,
+            memory_log_every,
+        } => {
+            if let Some(dir) = memory_child {
+                bench::memory_child(&scenario, &dir, memory_secs, memory_log_every, &mut out)?;
+            } else {
+                let cfg = bench::BenchConfig {
+                    scenario,
+                    programs_dir: programs,
+                    only,
+                    quick,
+                };
+                bench::run(&cfg, &mut out, &mut err)?;
+            }
+            exit::OK
+        }
     };
     out.flush().map_err(io)?;
     Ok(code)
