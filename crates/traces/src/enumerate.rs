@@ -113,9 +113,8 @@ impl Iterator for Enumerator<'_> {
             if top.i < top.next.len() {
                 let label = top.next[top.i];
                 top.i += 1;
-                let confs = top.confs.clone();
                 let mut succ = Vec::new();
-                for c in confs {
+                for &c in &top.confs {
                     self.machine.step(c, label, &mut succ);
                 }
                 succ.sort_unstable();

@@ -12,6 +12,82 @@
 
 use crate::lang::{Elem, Label, Language, Outcome};
 use std::collections::{HashMap, HashSet};
+use std::hash::{BuildHasherDefault, Hasher};
+
+/// The multiply-rotate hash of rustc (FxHash): the arena's keys are small integers and
+/// frames, hashed millions of times by an enumeration; SipHash's protection against
+/// adversarial keys buys nothing here. Lookups only: no iteration order reaches a result.
+#[derive(Debug, Default, Clone, Copy)]
+struct FxHasher(u64);
+
+const FX_SEED: u64 = 0x51_7c_c1_b7_27_22_0a_95;
+
+impl FxHasher {
+    fn add(&mut self, x: u64) {
+        self.0 = (self.0.rotate_left(5) ^ x).wrapping_mul(FX_SEED);
+    }
+}
+
+impl Hasher for FxHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        let mut chunks = bytes.chunks_exact(8);
+        for c in &mut chunks {
+            self.add(u64::from_le_bytes(c.try_into().unwrap_or([0; 8])));
+        }
+        for &b in chunks.remainder() {
+            self.add(u64::from(b));
+        }
+    }
+    fn write_u8(&mut self, x: u8) {
+        self.add(u64::from(x));
+    }
+    fn write_u32(&mut self, x: u32) {
+        self.add(u64::from(x));
+    }
+    fn write_u64(&mut self, x: u64) {
+        self.add(x);
+    }
+    fn write_usize(&mut self, x: usize) {
+        self.add(x as u64);
+    }
+    fn finish(&self) -> u64 {
+        self.0
+    }
+}
+
+type FxBuild = BuildHasherDefault<FxHasher>;
+
+/// The configurations a closure has visited: a short list (the usual case: a few
+/// alternatives), a hash set once it grows.
+#[derive(Debug, Default)]
+struct Seen {
+    few: Vec<Conf>,
+    many: HashSet<Conf, FxBuild>,
+}
+
+impl Seen {
+    const FEW: usize = 32;
+
+    fn clear(&mut self) {
+        self.few.clear();
+        self.many.clear();
+    }
+
+    /// Whether `c` is new (and now seen).
+    fn insert(&mut self, c: Conf) -> bool {
+        if self.few.len() < Self::FEW {
+            if self.few.contains(&c) {
+                return false;
+            }
+            self.few.push(c);
+            return true;
+        }
+        if self.few.contains(&c) {
+            return false;
+        }
+        self.many.insert(c)
+    }
+}
 
 pub type Conf = u32;
 /// Nothing left to do: success.
@@ -49,7 +125,11 @@ struct Node {
 pub struct Machine<'l> {
     lang: &'l Language,
     nodes: Vec<Option<Node>>,
-    index: HashMap<Node, Conf>,
+    index: HashMap<Node, Conf, FxBuild>,
+    /// Emptied buffers for `step` and `close`, which recurse: reused instead of allocated
+    /// on every event.
+    spare_confs: Vec<Vec<Conf>>,
+    spare_seen: Vec<Seen>,
 }
 
 impl<'l> Machine<'l> {
@@ -57,7 +137,9 @@ impl<'l> Machine<'l> {
         Machine {
             lang,
             nodes: vec![None, None],
-            index: HashMap::new(),
+            index: HashMap::default(),
+            spare_confs: Vec::new(),
+            spare_seen: Vec::new(),
         }
     }
 
@@ -107,11 +189,22 @@ impl<'l> Machine<'l> {
     /// Expand `c` by leftmost derivation until each result waits for an
     /// event (or is `EMPTY` / `FAILED`); append the results to `out`.
     pub fn close(&mut self, c: Conf, out: &mut Vec<Conf>) {
-        let mut seen = HashSet::new();
+        let mut seen = self.spare_seen.pop().unwrap_or_default();
         self.close_into(c, out, &mut seen);
+        seen.clear();
+        self.spare_seen.push(seen);
     }
 
-    fn close_into(&mut self, c: Conf, out: &mut Vec<Conf>, seen: &mut HashSet<Conf>) {
+    fn spare(&mut self) -> Vec<Conf> {
+        self.spare_confs.pop().unwrap_or_default()
+    }
+
+    fn give_back(&mut self, mut v: Vec<Conf>) {
+        v.clear();
+        self.spare_confs.push(v);
+    }
+
+    fn close_into(&mut self, c: Conf, out: &mut Vec<Conf>, seen: &mut Seen) {
         // Derivation loops that reach no servo are rejected by the analyser;
         // `seen` only keeps a bad grammar from hanging this function.
         if !seen.insert(c) {
@@ -200,7 +293,7 @@ impl<'l> Machine<'l> {
         {
             push_unique(out, FAILED);
         }
-        let mut next = Vec::new();
+        let mut next = self.spare();
         match node.frame {
             Frame::Start(t) if lang.tasks[t as usize].start == e => {
                 match lang.tasks[t as usize].composite {
@@ -242,24 +335,28 @@ impl<'l> Machine<'l> {
                     if *b == EMPTY || *b == FAILED {
                         continue;
                     }
-                    let mut moved = Vec::new();
+                    let mut moved = self.spare();
                     self.step(*b, e, &mut moved);
-                    for m in moved {
+                    for &m in &moved {
                         let mut nb = branches.to_vec();
                         nb[i] = m;
                         self.finish_par(nb, node.tail, &mut next);
                     }
+                    self.give_back(moved);
                 }
             }
             _ => {}
         }
-        for n in next {
-            let mut closed = Vec::new();
+        let mut closed = self.spare();
+        for &n in &next {
+            closed.clear();
             self.close(n, &mut closed);
-            for c in closed {
+            for &c in &closed {
                 push_unique(out, c);
             }
         }
+        self.give_back(closed);
+        self.give_back(next);
     }
 
     /// Whether composite task `t` encloses the running part of `c`.

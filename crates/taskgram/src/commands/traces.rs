@@ -27,8 +27,9 @@ pub struct Summary {
     pub limit_hit: bool,
 }
 
-fn words(lang: &Language, w: &[Label]) -> Vec<String> {
-    w.iter().map(|l| lang.name(*l).to_string()).collect()
+/// The events' names, borrowed: the listing writes millions of them.
+fn words<'l>(lang: &'l Language, w: &[Label]) -> Vec<&'l str> {
+    w.iter().map(|l| lang.name(*l)).collect()
 }
 
 /// Write the listing to `out` (streamed) and notices to `err`.
@@ -108,12 +109,16 @@ pub fn run(
                         writeln!(out, "\n{outcome}:")?;
                         first = false;
                     }
-                    let text = if w.is_empty() {
-                        "ε".to_string()
+                    if w.is_empty() {
+                        writeln!(out, "  ε")?;
                     } else {
-                        words(lang, &w).join(" ")
-                    };
-                    writeln!(out, "  {text}")?;
+                        out.write_all(b" ")?;
+                        for l in &w {
+                            out.write_all(b" ")?;
+                            out.write_all(lang.name(*l).as_bytes())?;
+                        }
+                        out.write_all(b"\n")?;
+                    }
                     count += 1;
                     longest = longest.max(w.len());
                 }
