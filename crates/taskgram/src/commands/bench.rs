@@ -397,21 +397,23 @@ fn with_solver_iterations(text: &str, n: usize) -> Result<String, InputError> {
 }
 
 /// Normal force during the slide, from the run's per-tick samples: (mean, standard
-/// deviation, peak-to-peak) of the z force, after the first `skip_secs` of the slide.
-fn slide_force(r: &taskgram_exec::RunReport, skip_secs: f64) -> Option<(f64, f64, f64)> {
+/// deviation, peak-to-peak) of the z force, and the mean height of the tool point, after
+/// the first `skip_secs` of the slide.
+fn slide_force(r: &taskgram_exec::RunReport, skip_secs: f64) -> Option<(f64, f64, f64, f64)> {
     let start = r
         .stats
         .samples
         .iter()
         .find(|s| s.tasks.iter().any(|t| t == SLIDE_TASK))?
         .time_secs;
-    let fz: Vec<f64> = r
+    let slide: Vec<&taskgram_exec::run::StatSample> = r
         .stats
         .samples
         .iter()
         .filter(|s| s.time_secs >= start + skip_secs && s.tasks.iter().any(|t| t == SLIDE_TASK))
-        .map(|s| s.force_world_n[2])
         .collect();
+    let fz: Vec<f64> = slide.iter().map(|s| s.force_world_n[2]).collect();
+    let z = slide.iter().map(|s| s.tool_position[2]).sum::<f64>() / slide.len().max(1) as f64;
     if fz.is_empty() {
         return None;
     }
@@ -420,7 +422,7 @@ fn slide_force(r: &taskgram_exec::RunReport, skip_secs: f64) -> Option<(f64, f64
     let var = fz.iter().map(|f| (f - mean).powi(2)).sum::<f64>() / n;
     let lo = fz.iter().copied().fold(f64::INFINITY, f64::min);
     let hi = fz.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    Some((mean, var.sqrt(), hi - lo))
+    Some((mean, var.sqrt(), hi - lo, z))
 }
 
 fn solver_section(
@@ -455,6 +457,42 @@ fn solver_section(
             }
         }
     }
+    // Every bundled scenario at each setting: which still meet their expectation.
+    let mut files: Vec<PathBuf> = bundled_files(&cfg.programs_dir, "toml");
+    files.sort();
+    if cfg.quick {
+        files.truncate(2);
+    }
+    let mut bundled = Vec::new();
+    for &n in iterations {
+        let _ = writeln!(
+            progress,
+            "[solver] {} bundled scenarios at {n} iterations",
+            files.len()
+        );
+        let (mut passed, mut failed) = (0usize, Vec::new());
+        for f in &files {
+            let Ok(sc) = Scenario::load(f) else { continue };
+            let Ok(text) = with_solver_iterations(&sc.text, n) else {
+                continue;
+            };
+            let Ok(sc) = Scenario::from_text(f, text) else {
+                continue;
+            };
+            let r = timed_run(&sc, &mut NoRecorder, 0)?;
+            if r.report.passed() {
+                passed += 1;
+            } else {
+                failed.push(
+                    f.strip_prefix(&cfg.programs_dir)
+                        .unwrap_or(f)
+                        .display()
+                        .to_string(),
+                );
+            }
+        }
+        bundled.push((passed, failed));
+    }
     writeln!(
         out,
         "\n## solver: real-time factor and contact quality by solver iterations ({}, dt = {} s, no recording, {rounds} alternating rounds)\n",
@@ -464,12 +502,12 @@ fn solver_section(
     .map_err(io)?;
     writeln!(
         out,
-        "| solver iterations | trace | expected | sim s | wall s (median) | real-time factor | C_{SLIDE_TASK} fz mean N | fz std N | fz peak-to-peak N |"
+        "| solver iterations | trace | expected | sim s | wall s (median) | real-time factor | C_{SLIDE_TASK} fz mean N | fz std N | fz peak-to-peak N | tool z mm | bundled scenarios passing |"
     )
     .map_err(io)?;
     writeln!(
         out,
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"
     )
     .map_err(io)?;
     for (i, (n, _)) in scenarios.iter().enumerate() {
@@ -477,11 +515,12 @@ fn solver_section(
         let (sim_secs, r) = &reports[i];
         let ok = r.expectation.as_ref().is_some_and(|e| e.ok);
         let force = slide_force(r, 0.5)
-            .map(|(m, s, p)| format!("{m:.2} | {s:.3} | {p:.2}"))
-            .unwrap_or_else(|| "- | - | -".into());
+            .map(|(m, s, p, z)| format!("{m:.2} | {s:.3} | {p:.2} | {:.3}", z * 1e3))
+            .unwrap_or_else(|| "- | - | - | -".into());
+        let (passed, failed) = &bundled[i];
         writeln!(
             out,
-            "| {n}{} | {} | {} | {sim_secs:.3} | {w:.3} | {:.1}× | {force} |",
+            "| {n}{} | {} | {} | {sim_secs:.3} | {w:.3} | {:.1}× | {force} | {passed}/{}{} |",
             if *n == taskgram_exec::DEFAULT_SOLVER_ITERATIONS {
                 " (default)"
             } else {
@@ -489,13 +528,20 @@ fn solver_section(
             },
             r.trace().join(" "),
             if ok { "met" } else { "missed" },
-            sim_secs / w
+            sim_secs / w,
+            passed + failed.len(),
+            if failed.is_empty() {
+                String::new()
+            } else {
+                format!(" (failing: {})", failed.join(", "))
+            }
         )
         .map_err(io)?;
     }
     writeln!(
         out,
-        "\ntarget: at least 20× real time at the default; force statistics after the first 0.5 s of C_{SLIDE_TASK}"
+        "\ntarget: at least 20× real time at the default; force and tool height (z of the tool point; the table top is z = 0) after the first 0.5 s of C_{SLIDE_TASK}; bundled scenarios: every scenario under {} run once at each setting",
+        cfg.programs_dir.display()
     )
     .map_err(io)?;
     Ok(())
@@ -627,7 +673,7 @@ fn analysis_section(
     } else {
         &[100, 1_000, 10_000]
     };
-    let mut files = bundled_programs(&cfg.programs_dir);
+    let mut files = bundled_files(&cfg.programs_dir, "task");
     files.sort();
     writeln!(
         out,
@@ -691,7 +737,8 @@ fn analysis_section(
     Ok(())
 }
 
-fn bundled_programs(dir: &Path) -> Vec<PathBuf> {
+/// Files under `dir` (recursively) with extension `ext`.
+fn bundled_files(dir: &Path, ext: &str) -> Vec<PathBuf> {
     let mut out = Vec::new();
     let Ok(entries) = std::fs::read_dir(dir) else {
         return out;
@@ -699,8 +746,8 @@ fn bundled_programs(dir: &Path) -> Vec<PathBuf> {
     for e in entries.flatten() {
         let p = e.path();
         if p.is_dir() {
-            out.extend(bundled_programs(&p));
-        } else if p.extension().is_some_and(|x| x == "task") {
+            out.extend(bundled_files(&p, ext));
+        } else if p.extension().is_some_and(|x| x == ext) {
             out.push(p);
         }
     }
