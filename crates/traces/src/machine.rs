@@ -68,9 +68,13 @@ struct Seen {
 impl Seen {
     const FEW: usize = 32;
 
+    /// Empties it for reuse. A hash set that grew is dropped, not cleared: clearing costs
+    /// its capacity, which one large closure would then charge to every later small one.
     fn clear(&mut self) {
         self.few.clear();
-        self.many.clear();
+        if self.many.capacity() > 0 {
+            self.many = HashSet::default();
+        }
     }
 
     /// Whether `c` is new (and now seen).

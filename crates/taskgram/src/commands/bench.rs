@@ -218,7 +218,7 @@ fn tick_section(
         trace.join(" ")
     )
     .map_err(io)?;
-    writeln!(out, "Timed inside each real tick: rapier's step (`Sim::step_physics_only`), `Sim::step` (+ servo update, kinematics, sensing), the executor's tick (`Run::tick`: + predicates, servos, interpreter, checker, stats). Sums over all ticks of the phase; medians per tick in parentheses.\n").map_err(io)?;
+    writeln!(out, "Timed inside each real tick: rapier's step (`Sim::step_physics_only`), `Sim::step` (+ servo update, kinematics, sensing), the executor's tick (`Run::tick`: + predicates, servos, interpreter, checker, stats). Sums over all ticks of the phase in all rounds; medians per tick in parentheses.\n").map_err(io)?;
     writeln!(out, "| phase (running tasks) | ticks in contact / ticks | rapier ms (µs/tick) | `Sim::step` ms (µs/tick) | executor tick ms (µs/tick) | `Sim::step` / rapier | executor / rapier |").map_err(io)?;
     writeln!(out, "| --- | --- | --- | --- | --- | --- | --- |").map_err(io)?;
     let mut all = (0.0, 0.0, 0.0);
