@@ -320,6 +320,22 @@ fn program_strategy() -> impl Strategy<Value = Vec<Vec<Vec<E>>>> {
 
 const N: usize = 6;
 
+/// The tests' configuration: `cases` programs from a fixed seed, so that every run checks
+/// the same programs in the same time. Some random programs (recursion inside parallel
+/// strings inside parallel strings) make bounded enumeration exponential in the bound (a
+/// seed that finds one runs for many minutes), so a random seed would make CI's duration a
+/// lottery. `PROPTEST_RNG_SEED=N` explores other seeds by hand.
+fn config(cases: u32) -> ProptestConfig {
+    let mut config = ProptestConfig {
+        cases,
+        ..ProptestConfig::default()
+    };
+    if std::env::var_os("PROPTEST_RNG_SEED").is_none() {
+        config.rng_seed = proptest::test_runner::RngSeed::Fixed(1);
+    }
+    config
+}
+
 fn machine_language(src: &str) -> Option<(Lang, taskgram_traces::Analysis)> {
     let (_, a) = analyse_source(src).ok()?;
     let mut out = Lang::new();
@@ -334,7 +350,7 @@ fn machine_language(src: &str) -> Option<(Lang, taskgram_traces::Analysis)> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 250, .. ProptestConfig::default() })]
+    #![proptest_config(config(250))]
 
     #[test]
     fn enumeration_equals_the_set_equations(nts in program_strategy()) {
@@ -361,7 +377,7 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 80, .. ProptestConfig::default() })]
+    #![proptest_config(config(80))]
     #[test]
     fn random_words_are_members_exactly_when_enumerated(
         nts in program_strategy(),
