@@ -200,6 +200,17 @@ impl<'s> Run<'s> {
         let mut interp = Interp::new(&scenario.program, &scenario.plans);
         let sensed = Sensed::read(&sim);
         let status = interp.advance(&sim, &sensed);
+        if opts.log_every > 0 {
+            // The state the run starts from, so that a viewer shows the world where it is
+            // from t = 0 rather than at the origin until the first logged step.
+            let active = interp
+                .running()
+                .iter()
+                .map(|(t, _)| scenario.plans.task(*t).name.clone())
+                .collect();
+            let initial = sample(&header.bodies, &sim, &sensed, Vec::new(), &[], active);
+            record(&mut rec_error, recorder.tick(&initial));
+        }
         Run {
             scenario,
             sim,

@@ -69,7 +69,16 @@ fn a_removed_object_keeps_the_other_poses_matched_to_their_names() {
             "tick {}",
             sample.tick
         );
-        assert_eq!(sample.body_poses[wall], None, "removed at t = 0");
+        // The first sample is the state the run starts from; the fault at t = 0 removes the
+        // wall in the first tick, before its step.
+        if sample.tick == 0 {
+            assert!(
+                sample.body_poses[wall].is_some(),
+                "the wall before the fault"
+            );
+        } else {
+            assert_eq!(sample.body_poses[wall], None, "removed at t = 0");
+        }
         let table_m = sample.body_poses[table]
             .expect("the table stays")
             .translation;

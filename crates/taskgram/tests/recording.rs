@@ -72,7 +72,8 @@ fn a_recorded_run_reads_back_with_its_trace() {
         assert!(n > 0, "channel `{}` has no messages", channel.topic);
         topics.insert(channel.topic.clone());
         if channel.topic == "/tf" {
-            assert_eq!(n, ticks / 10, "one transform message per logged tick");
+            // Every 10th tick, and the state the run starts from (tick 0).
+            assert_eq!(n, ticks / 10 + 1, "one transform message per logged tick");
         }
     }
     for t in [
