@@ -42,28 +42,6 @@ fn centre_trace(events: usize) -> String {
     t.join(" ")
 }
 
-/// A chain of `n` productions with alternation, conditionals and parallel
-/// strings: `n_i -> C_Ti n_{i+1} | (C_Ui, C_Ti) n_{i+1} | (c <> C_Ui) n_{i+1}`.
-fn generated(n: usize) -> String {
-    let mut src = String::from("condition c;\n");
-    for i in 0..n {
-        src.push_str(&format!("task T{i}; task U{i};\n"));
-    }
-    src.push_str("grammar g {\n  start n0\n");
-    for i in 0..n {
-        let next = if i + 1 < n {
-            format!(" n{}", i + 1)
-        } else {
-            String::new()
-        };
-        src.push_str(&format!(
-            "  n{i} -> C_T{i}{next} | (C_U{i}, C_T{i}){next} | (c <> C_U{i}){next}\n"
-        ));
-    }
-    src.push_str("}\n");
-    src
-}
-
 fn generated_trace(n: usize) -> String {
     (0..n)
         .map(|i| format!("C_T{i} G_T{i}"))
@@ -99,7 +77,7 @@ fn bench_membership(c: &mut Criterion) {
     let mut group = c.benchmark_group("program");
     group.sample_size(10);
     for n in [10, 100, 1_000] {
-        let src = generated(n);
+        let src = taskgram_traces::generate::chain_program(n);
         group.bench_with_input(BenchmarkId::new("analyse", n), &src, |b, s| {
             b.iter(|| analyse_source(black_box(s)).unwrap())
         });

@@ -7,6 +7,7 @@
 
 pub mod analysis;
 pub mod enumerate;
+pub mod generate;
 pub mod lang;
 pub mod machine;
 pub mod points;

@@ -549,28 +549,6 @@ fn solver_section(
 
 // ----- analysis -----
 
-/// A chain of `n` productions with alternation, conditionals and parallel strings (the same
-/// family as `crates/traces/benches/membership.rs`).
-pub fn generated_program(n: usize) -> String {
-    let mut src = String::from("condition c;\n");
-    for i in 0..n {
-        src.push_str(&format!("task T{i}; task U{i};\n"));
-    }
-    src.push_str("grammar g {\n  start n0\n");
-    for i in 0..n {
-        let next = if i + 1 < n {
-            format!(" n{}", i + 1)
-        } else {
-            String::new()
-        };
-        src.push_str(&format!(
-            "  n{i} -> C_T{i}{next} | (C_U{i}, C_T{i}){next} | (c <> C_U{i}){next}\n"
-        ));
-    }
-    src.push_str("}\n");
-    src
-}
-
 /// A member trace of about `events` events, by a deterministic walk of the checker: it
 /// prefers events that are not negations (those end a recursion), rotating among them, until
 /// the length is reached, then prefers negations until the trace can end.
@@ -638,7 +616,7 @@ fn analysis_section(
     writeln!(out, "| --- | --- | --- | --- |").map_err(io)?;
     for &n in sizes {
         let _ = writeln!(progress, "[analysis] generated program of {n} productions");
-        let src = generated_program(n);
+        let src = taskgram_traces::generate::chain_program(n);
         let tcfg = traces::TracesConfig {
             max_len: None,
             limit: traces::DEFAULT_LIMIT,
