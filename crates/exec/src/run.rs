@@ -19,6 +19,10 @@ pub struct RunOptions {
     pub log_every: u64,
     /// Set from another thread (Ctrl-C) to stop the run cleanly.
     pub stop: Option<Arc<AtomicBool>>,
+    /// Keep the per-tick [`RunStats`] samples in the report (about 230 bytes a tick: tests
+    /// and benchmarks read them). `taskgram run` does not, so that its memory does not grow
+    /// with the run's length.
+    pub keep_samples: bool,
 }
 
 impl Default for RunOptions {
@@ -26,6 +30,7 @@ impl Default for RunOptions {
         RunOptions {
             log_every: 1,
             stop: None,
+            keep_samples: true,
         }
     }
 }
@@ -470,21 +475,23 @@ impl<'s> Run<'s> {
             status = interp.advance(sim, sensed);
         }
         self.status = status;
-        self.stats.samples.push(StatSample {
-            time_secs: sensed.time_secs,
-            tasks: interp
-                .running()
-                .iter()
-                .map(|(t, _)| scenario.plans.task(*t).name.clone())
-                .collect(),
-            force_world_n: sensed.force_world_n.into(),
-            tool_position: sensed.tool_position().into(),
-            contacts: sensed
-                .contacts
-                .iter()
-                .map(|c| (c.object.clone(), c.normal_force_n))
-                .collect(),
-        });
+        if opts.keep_samples {
+            self.stats.samples.push(StatSample {
+                time_secs: sensed.time_secs,
+                tasks: interp
+                    .running()
+                    .iter()
+                    .map(|(t, _)| scenario.plans.task(*t).name.clone())
+                    .collect(),
+                force_world_n: sensed.force_world_n.into(),
+                tool_position: sensed.tool_position().into(),
+                contacts: sensed
+                    .contacts
+                    .iter()
+                    .map(|c| (c.object.clone(), c.normal_force_n))
+                    .collect(),
+            });
+        }
         if log {
             let active: Vec<String> = interp
                 .running()

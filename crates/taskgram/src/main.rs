@@ -319,7 +319,8 @@ fn run(command: Command, color: bool) -> Result<i32, InputError> {
             } else {
                 cfg.log_every
             };
-            let finished = run_cmd::execute(&sc, sim, &mut recorder, log_every, Some(stop));
+            // No per-tick samples: nothing here reads them, and a long run's memory stays flat.
+            let finished = run_cmd::execute(&sc, sim, &mut recorder, log_every, Some(stop), false);
             run_cmd::print(&sc, &finished, format, &mut out).map_err(io)?;
             out.flush().map_err(io)?;
             if let Some(e) = &finished.report.recording_error {

@@ -163,6 +163,7 @@ fn tick_section(
             RunOptions {
                 log_every: 0,
                 stop: None,
+                keep_samples: true,
             },
         );
         let mut ticks = 0u64;
@@ -281,9 +282,10 @@ fn timed_run(
     sc: &Scenario,
     recorder: &mut dyn Recorder,
     log_every: u64,
+    keep_samples: bool,
 ) -> Result<TimedRun, InputError> {
     let sim = sc.build_sim().map_err(other)?;
-    let f = run_cmd::execute(sc, sim, recorder, log_every, None);
+    let f = run_cmd::execute(sc, sim, recorder, log_every, None, keep_samples);
     Ok(TimedRun {
         wall_secs: f.wall_secs,
         sim_secs: f.report.sim_secs,
@@ -320,7 +322,7 @@ fn record_section(
             let _ = writeln!(progress, "[record] round {}/{rounds}: {name}", round + 1);
             let r = match log_every {
                 // As `taskgram run` without a sink: no tick is logged.
-                None => timed_run(&sc, &mut Fanout::default(), 0)?,
+                None => timed_run(&sc, &mut Fanout::default(), 0, false)?,
                 Some(n) => {
                     let rc = run_cmd::RunConfig {
                         scenario: sc.path.clone(),
@@ -331,7 +333,7 @@ fn record_section(
                         log_every: *n,
                     };
                     let mut fan = run_cmd::recorders(&rc)?;
-                    let r = timed_run(&sc, &mut fan, *n)?;
+                    let r = timed_run(&sc, &mut fan, *n, false)?;
                     drop(fan);
                     let size = |p: &Path| std::fs::metadata(p).map_or(0, |m| m.len());
                     sizes[v] = (size(&dir.join("bench.mcap")), size(&dir.join("bench.rrd")));
@@ -450,7 +452,7 @@ fn solver_section(
                 "[solver] round {}/{rounds}: {n} iterations",
                 round + 1
             );
-            let r = timed_run(sc, &mut NoRecorder, 0)?;
+            let r = timed_run(sc, &mut NoRecorder, 0, true)?;
             walls[i].push(r.wall_secs);
             if round == 0 {
                 reports.push((r.sim_secs, r.report));
@@ -479,7 +481,7 @@ fn solver_section(
             let Ok(sc) = Scenario::from_text(f, text) else {
                 continue;
             };
-            let r = timed_run(&sc, &mut NoRecorder, 0)?;
+            let r = timed_run(&sc, &mut NoRecorder, 0, false)?;
             if r.report.passed() {
                 passed += 1;
             } else {
@@ -812,7 +814,7 @@ pub fn memory_child(
     let sc = load(&path)?;
     let (mcap, rrd) = (dir.join("hold.mcap"), dir.join("hold.rrd"));
     let r = match log_every {
-        None => timed_run(&sc, &mut NoRecorder, 0)?,
+        None => timed_run(&sc, &mut NoRecorder, 0, false)?,
         Some(n) => {
             let rc = run_cmd::RunConfig {
                 scenario: path.clone(),
@@ -823,7 +825,7 @@ pub fn memory_child(
                 log_every: n,
             };
             let mut fan = run_cmd::recorders(&rc)?;
-            let r = timed_run(&sc, &mut fan, n)?;
+            let r = timed_run(&sc, &mut fan, n, false)?;
             drop(fan);
             r
         }

@@ -51,10 +51,19 @@ pub fn execute(
     recorder: &mut dyn Recorder,
     log_every: u64,
     stop: Option<Arc<AtomicBool>>,
+    keep_samples: bool,
 ) -> Finished {
     let start = Instant::now();
-    let report =
-        taskgram_exec::run_with_sim(scenario, sim, recorder, &RunOptions { log_every, stop });
+    let report = taskgram_exec::run_with_sim(
+        scenario,
+        sim,
+        recorder,
+        &RunOptions {
+            log_every,
+            stop,
+            keep_samples,
+        },
+    );
     Finished {
         report,
         wall_secs: start.elapsed().as_secs_f64(),

@@ -431,8 +431,17 @@ struct Realized {
 
 fn realize(sc: &Scenario, stop: Option<Arc<AtomicBool>>) -> Result<Realized, String> {
     let mut recorder = DigestRecorder::default();
-    let report = taskgram_exec::run(sc, &mut recorder, &RunOptions { log_every: 1, stop })
-        .map_err(|e| format!("{}: {e}", sc.path.display()))?;
+    let report = taskgram_exec::run(
+        sc,
+        &mut recorder,
+        &RunOptions {
+            log_every: 1,
+            stop,
+            // The determinism digest hashes them.
+            keep_samples: true,
+        },
+    )
+    .map_err(|e| format!("{}: {e}", sc.path.display()))?;
     recorder.add(digest::stats_digest(&report.stats));
     Ok(Realized { report, recorder })
 }
