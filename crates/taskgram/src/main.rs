@@ -320,7 +320,12 @@ fn run(command: Command, color: bool) -> Result<i32, InputError> {
                 cfg.log_every
             };
             // No per-tick samples: nothing here reads them, and a long run's memory stays flat.
-            let finished = run_cmd::execute(&sc, sim, &mut recorder, log_every, Some(stop), false);
+            let opts = taskgram_exec::RunOptions {
+                log_every,
+                stop: Some(stop),
+                keep_samples: false,
+            };
+            let finished = run_cmd::execute(&sc, sim, &mut recorder, &opts);
             run_cmd::print(&sc, &finished, format, &mut out).map_err(io)?;
             out.flush().map_err(io)?;
             if let Some(e) = &finished.report.recording_error {

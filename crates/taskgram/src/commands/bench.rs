@@ -92,25 +92,19 @@ pub fn run(
         load_average()
     )
     .map_err(io)?;
-    if wanted("tick") {
-        tick_section(cfg, out, progress)?;
-        out.flush().map_err(io)?;
-    }
-    if wanted("record") {
-        record_section(cfg, out, progress)?;
-        out.flush().map_err(io)?;
-    }
-    if wanted("solver") {
-        solver_section(cfg, out, progress)?;
-        out.flush().map_err(io)?;
-    }
-    if wanted("analysis") {
-        analysis_section(cfg, out, progress)?;
-        out.flush().map_err(io)?;
-    }
-    if wanted("memory") {
-        memory_section(cfg, out, progress)?;
-        out.flush().map_err(io)?;
+    type Section = fn(&BenchConfig, &mut dyn Write, &mut dyn Write) -> Result<(), InputError>;
+    let sections: [(&str, Section); 5] = [
+        ("tick", tick_section),
+        ("record", record_section),
+        ("solver", solver_section),
+        ("analysis", analysis_section),
+        ("memory", memory_section),
+    ];
+    for (name, section) in sections {
+        if wanted(name) {
+            section(cfg, out, progress)?;
+            out.flush().map_err(io)?;
+        }
     }
     writeln!(out, "\nload average at the end: {}", load_average()).map_err(io)?;
     Ok(())
@@ -285,7 +279,12 @@ fn timed_run(
     keep_samples: bool,
 ) -> Result<TimedRun, InputError> {
     let sim = sc.build_sim().map_err(other)?;
-    let f = run_cmd::execute(sc, sim, recorder, log_every, None, keep_samples);
+    let opts = RunOptions {
+        log_every,
+        stop: None,
+        keep_samples,
+    };
+    let f = run_cmd::execute(sc, sim, recorder, &opts);
     Ok(TimedRun {
         wall_secs: f.wall_secs,
         sim_secs: f.report.sim_secs,

@@ -4,8 +4,6 @@ use crate::Format;
 use serde_json::json;
 use std::io::{self, Write};
 use std::path::PathBuf;
-use std::sync::Arc;
-use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 use taskgram_exec::Sim;
 use taskgram_exec::{RunEnd, RunOptions, RunReport, Scenario};
@@ -49,21 +47,10 @@ pub fn execute(
     scenario: &Scenario,
     sim: Sim,
     recorder: &mut dyn Recorder,
-    log_every: u64,
-    stop: Option<Arc<AtomicBool>>,
-    keep_samples: bool,
+    opts: &RunOptions,
 ) -> Finished {
     let start = Instant::now();
-    let report = taskgram_exec::run_with_sim(
-        scenario,
-        sim,
-        recorder,
-        &RunOptions {
-            log_every,
-            stop,
-            keep_samples,
-        },
-    );
+    let report = taskgram_exec::run_with_sim(scenario, sim, recorder, opts);
     Finished {
         report,
         wall_secs: start.elapsed().as_secs_f64(),
