@@ -10,7 +10,7 @@
 mod common;
 
 use taskgram_exec::{Scenario, run};
-use taskgram_record::{EventRecord, RecordError, Recorder, RunHeader, RunSummary, TickSample};
+use taskgram_record::TickSample;
 use taskgram_sim::ShapeSpec;
 
 const FAMILY: &str = "peg-in-hole";
@@ -46,37 +46,23 @@ const NOT_REALIZED: &[(&str, &str)] = &[
 /// The hole's bottom (the base's top face), m.
 const HOLE_BOTTOM_Z: f64 = 0.02;
 
-/// Records the peg's position in every tick.
+/// The peg's position in every tick: (tick, peg centre, world frame).
 #[derive(Default)]
 struct PegTrack {
-    index: Option<usize>,
-    /// (tick, peg centre, world frame)
     positions: Vec<(u64, [f64; 3])>,
-}
-
-impl Recorder for PegTrack {
-    fn begin(&mut self, header: &RunHeader) -> Result<(), RecordError> {
-        self.index = header.bodies.iter().position(|b| b.name == "peg");
-        Ok(())
-    }
-    fn event(&mut self, _: &EventRecord) -> Result<(), RecordError> {
-        Ok(())
-    }
-    fn tick(&mut self, sample: &TickSample) -> Result<(), RecordError> {
-        if let Some(p) = self.index.and_then(|i| sample.body_poses.get(i)?.as_ref()) {
-            self.positions.push((sample.tick, p.translation));
-        }
-        Ok(())
-    }
-    fn finish(&mut self, _: &RunSummary) -> Result<(), RecordError> {
-        Ok(())
-    }
 }
 
 fn run_tracked(name: &str) -> (Scenario, taskgram_exec::RunReport, PegTrack) {
     let sc = Scenario::load(&common::scenario_path(FAMILY, name)).expect("scenario loads");
     let mut track = PegTrack::default();
-    let report = run(&sc, &mut track, &Default::default()).expect("the simulation runs");
+    let mut on_tick = common::OnTick::new(|bodies: &[String], sample: &TickSample| {
+        let peg = bodies.iter().position(|b| b == "peg");
+        if let Some(p) = peg.and_then(|i| sample.body_poses.get(i)?.as_ref()) {
+            track.positions.push((sample.tick, p.translation));
+        }
+    });
+    let report = run(&sc, &mut on_tick, &Default::default()).expect("the simulation runs");
+    drop(on_tick);
     common::assert_member_and_expected(name, &report);
     (sc, report, track)
 }

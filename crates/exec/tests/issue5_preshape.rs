@@ -83,52 +83,22 @@ fn each_branch_fails_on_its_own_and_both_fail_together() {
     assert!(at("¬I_open_hand") < at("¬I_approach"), "{t:?}");
 }
 
-/// What a recorder receives: per logged tick, the active tasks and the servo commands.
-#[derive(Default)]
-struct Concurrency {
-    ticks: Vec<(u64, Vec<String>, Vec<String>)>,
-}
-
-impl taskgram_record::Recorder for Concurrency {
-    fn begin(
-        &mut self,
-        _: &taskgram_record::RunHeader,
-    ) -> Result<(), taskgram_record::RecordError> {
-        Ok(())
-    }
-    fn event(
-        &mut self,
-        _: &taskgram_record::EventRecord,
-    ) -> Result<(), taskgram_record::RecordError> {
-        Ok(())
-    }
-    fn tick(
-        &mut self,
-        s: &taskgram_record::TickSample,
-    ) -> Result<(), taskgram_record::RecordError> {
-        let commanded = s.commands.iter().map(|c| c.task.clone()).collect();
-        self.ticks.push((s.tick, s.active_tasks.clone(), commanded));
-        Ok(())
-    }
-    fn finish(
-        &mut self,
-        _: &taskgram_record::RunSummary,
-    ) -> Result<(), taskgram_record::RecordError> {
-        Ok(())
-    }
-}
-
 #[test]
 fn the_recording_shows_both_branches_running_and_commanded_in_the_same_ticks() {
     let sc = taskgram_exec::Scenario::load(&common::scenario_path(FAMILY, "nominal"))
         .expect("scenario loads");
-    let mut seen = Concurrency::default();
+    // What a recorder receives: per logged tick, the active tasks and the servo commands.
+    let mut ticks: Vec<(u64, Vec<String>, Vec<String>)> = Vec::new();
+    let mut seen = common::OnTick::new(|_: &[String], s: &taskgram_record::TickSample| {
+        let commanded = s.commands.iter().map(|c| c.task.clone()).collect();
+        ticks.push((s.tick, s.active_tasks.clone(), commanded));
+    });
     let report =
         taskgram_exec::run(&sc, &mut seen, &Default::default()).expect("the simulation runs");
+    drop(seen);
     assert_member_and_expected("nominal", &report);
     let has = |v: &[String], name: &str| v.iter().any(|t| t == name);
-    let both_active: Vec<u64> = seen
-        .ticks
+    let both_active: Vec<u64> = ticks
         .iter()
         .filter(|(_, active, _)| has(active, "approach") && has(active, "open_hand"))
         .map(|(tick, _, _)| *tick)
@@ -139,14 +109,13 @@ fn the_recording_shows_both_branches_running_and_commanded_in_the_same_ticks() {
         both_active.len()
     );
     // In those ticks both servos send commands: the arm's and the hand's.
-    let both_commanded = seen
-        .ticks
+    let both_commanded = ticks
         .iter()
         .filter(|(_, _, cmd)| has(cmd, "approach") && has(cmd, "open_hand"))
         .count();
     assert!(
         both_commanded >= 10,
         "only {both_commanded} logged ticks with commands from both branches: {:?}",
-        seen.ticks.iter().take(5).collect::<Vec<_>>()
+        ticks.iter().take(5).collect::<Vec<_>>()
     );
 }

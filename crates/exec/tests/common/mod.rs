@@ -92,3 +92,49 @@ pub fn assert_family_covers_program(
     );
     reports
 }
+
+/// A recorder that hands every tick sample to a closure, with the names of the run's bodies
+/// (the order of `TickSample::body_poses`): what the recording sinks receive, for tests to
+/// assert on.
+pub struct OnTick<F: FnMut(&[String], &taskgram_record::TickSample)> {
+    bodies: Vec<String>,
+    f: F,
+}
+
+impl<F: FnMut(&[String], &taskgram_record::TickSample)> OnTick<F> {
+    pub fn new(f: F) -> Self {
+        OnTick {
+            bodies: Vec::new(),
+            f,
+        }
+    }
+}
+
+impl<F: FnMut(&[String], &taskgram_record::TickSample)> taskgram_record::Recorder for OnTick<F> {
+    fn begin(
+        &mut self,
+        header: &taskgram_record::RunHeader,
+    ) -> Result<(), taskgram_record::RecordError> {
+        self.bodies = header.bodies.iter().map(|b| b.name.clone()).collect();
+        Ok(())
+    }
+    fn event(
+        &mut self,
+        _: &taskgram_record::EventRecord,
+    ) -> Result<(), taskgram_record::RecordError> {
+        Ok(())
+    }
+    fn tick(
+        &mut self,
+        sample: &taskgram_record::TickSample,
+    ) -> Result<(), taskgram_record::RecordError> {
+        (self.f)(&self.bodies, sample);
+        Ok(())
+    }
+    fn finish(
+        &mut self,
+        _: &taskgram_record::RunSummary,
+    ) -> Result<(), taskgram_record::RecordError> {
+        Ok(())
+    }
+}
