@@ -9,6 +9,10 @@ use libfuzzer_sys::fuzz_target;
 use taskgram_language::{Source, render_all};
 use taskgram_traces::{Checker, Enumerator, Membership, analyse_source, check};
 
+/// Work allowed to the enumeration and to the byte-driven checker (units of
+/// `Machine::with_budget`, a fraction of a microsecond each).
+const WORK: u64 = 2_000_000;
+
 fuzz_target!(|data: &[u8]| {
     let text = String::from_utf8_lossy(data);
     let source = Source::new("fuzz.task", text.as_ref());
@@ -21,7 +25,9 @@ fuzz_target!(|data: &[u8]| {
     };
     let _ = render_all(&analysis.diagnostics, &source, false);
     let lang = &analysis.language;
-    for (trace, outcome) in Enumerator::new(lang, 8).take(64) {
+    // Bounded work: parallel strings around recursion make the derivation sets of some
+    // small programs grow exponentially, which would trip libFuzzer's timeout.
+    for (trace, outcome) in Enumerator::with_budget(lang, 8, WORK).take(64) {
         let t: Vec<_> = trace.iter().copied().map(Some).collect();
         match check(lang, &t) {
             Membership::Member(outcomes) => assert!(outcomes.contains(&outcome)),
@@ -31,7 +37,7 @@ fuzz_target!(|data: &[u8]| {
     // A trace chosen by the input's bytes among the events the program knows.
     let n = lang.label_count();
     if n > 0 {
-        let mut checker = Checker::new(lang);
+        let mut checker = Checker::with_budget(lang, WORK);
         for b in data.iter().take(256) {
             let expected = checker.expected();
             let pick = if expected.is_empty() || b % 4 == 0 {
@@ -40,7 +46,13 @@ fuzz_target!(|data: &[u8]| {
                 Some(expected[*b as usize % expected.len()])
             };
             match pick {
-                Some(l) => assert!(checker.feed(l), "an expected event was refused"),
+                Some(l) => {
+                    let fed = checker.feed(l);
+                    if checker.exhausted() {
+                        break;
+                    }
+                    assert!(fed, "an expected event was refused");
+                }
                 None => break,
             }
         }

@@ -51,6 +51,11 @@ Example:\n  taskgram traces scenarios/paper-fig1/fig1.task"
         /// Stop after this many traces (the output then says it is truncated).
         #[arg(long, value_name = "N", default_value_t = traces::DEFAULT_LIMIT)]
         limit: usize,
+        /// Stop after this much work (a unit is one derivation step, a fraction of a
+        /// microsecond): a program with parallel strings around recursion can have
+        /// exponentially many derivations in flight; the output then says it stopped.
+        #[arg(long, value_name = "UNITS", default_value_t = traces::DEFAULT_WORK_LIMIT)]
+        work_limit: u64,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },
@@ -219,6 +224,7 @@ fn run(command: Command, color: bool) -> Result<i32, InputError> {
             file,
             max_len,
             limit,
+            work_limit,
             format,
         } => {
             let loaded = load_program(&file, color)?;
@@ -228,6 +234,7 @@ fn run(command: Command, color: bool) -> Result<i32, InputError> {
                 &traces::TracesConfig {
                     max_len,
                     limit,
+                    work_limit,
                     format,
                 },
                 &mut out,

@@ -19,6 +19,7 @@ fn render(path: &Path) -> String {
     let cfg = traces::TracesConfig {
         max_len: Some(8),
         limit: 200,
+        work_limit: traces::DEFAULT_WORK_LIMIT,
         format: Format::Text,
     };
     traces::run(&loaded, &cfg, &mut out, &mut err).unwrap();
@@ -40,4 +41,39 @@ fn programs_match_their_snapshots() {
             insta::assert_snapshot!(render(path));
         });
     });
+}
+
+/// `taskgram traces` on a program whose derivation sets blow up: it stops at its work
+/// limit, says so in the listing, in the JSON and on stderr, and exits normally.
+#[test]
+fn traces_stops_at_its_work_limit_and_says_so() {
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/slow/parallel_recursion.task");
+    let loaded = taskgram::load_program(&path, false).unwrap_or_else(|e| panic!("{e}"));
+    for format in [Format::Text, Format::Json] {
+        let cfg = traces::TracesConfig {
+            max_len: None,
+            limit: traces::DEFAULT_LIMIT,
+            work_limit: 1_000_000,
+            format,
+        };
+        let (mut out, mut err) = (Vec::new(), Vec::new());
+        let summary = traces::run(&loaded, &cfg, &mut out, &mut err).unwrap();
+        assert!(summary.exhausted && summary.truncated, "{summary:?}");
+        assert!(!summary.limit_hit);
+        let out = String::from_utf8(out).unwrap();
+        let err = String::from_utf8(err).unwrap();
+        assert!(err.contains("reached its work limit of 1000000"), "{err}");
+        match format {
+            Format::Text => assert!(
+                out.contains("stopped at the work limit (1000000), so members of at most 10 events may be missing"),
+                "{out}"
+            ),
+            Format::Json => {
+                let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+                assert_eq!(v["exhausted"], true);
+                assert_eq!(v["truncated"], true);
+            }
+        }
+    }
 }

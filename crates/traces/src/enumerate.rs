@@ -7,6 +7,12 @@
 use crate::lang::{Label, Language, Outcome};
 use crate::machine::{Conf, Machine};
 
+/// The work an enumeration may do unless told otherwise (units of
+/// [`Machine::with_budget`]): a few seconds on the project's machines (0.2 to 0.4 µs a
+/// unit), about 200 times what listing the traces of up to 10 events of a generated
+/// program of 1,000 productions takes (92,000 units for 7,646 traces).
+pub const DEFAULT_WORK_BUDGET: u64 = 20_000_000;
+
 struct Node {
     confs: Vec<Conf>,
     next: Vec<Label>,
@@ -23,6 +29,7 @@ pub struct Enumerator<'l> {
     queued: Vec<Outcome>,
     longer_exists: bool,
     started: bool,
+    exhausted: bool,
 }
 
 impl std::fmt::Debug for Enumerator<'_> {
@@ -34,16 +41,36 @@ impl std::fmt::Debug for Enumerator<'_> {
 }
 
 impl<'l> Enumerator<'l> {
+    /// The members of at most `max_len` events, within [`DEFAULT_WORK_BUDGET`].
     pub fn new(lang: &'l Language, max_len: usize) -> Enumerator<'l> {
+        Enumerator::with_budget(lang, max_len, DEFAULT_WORK_BUDGET)
+    }
+
+    /// The members of at most `max_len` events, stopping early (see
+    /// [`Enumerator::exhausted`]) after `budget` units of work.
+    pub fn with_budget(lang: &'l Language, max_len: usize, budget: u64) -> Enumerator<'l> {
         Enumerator {
-            machine: Machine::new(lang),
+            machine: Machine::with_budget(lang, budget),
             stack: Vec::new(),
             word: Vec::new(),
             max_len,
             queued: Vec::new(),
             longer_exists: false,
             started: false,
+            exhausted: false,
         }
+    }
+
+    /// After the iterator has ended: whether it ended because its work budget was spent,
+    /// so that members of at most `max_len` events may be missing from what it produced.
+    /// Everything it did produce is a member with that outcome.
+    pub fn exhausted(&self) -> bool {
+        self.exhausted
+    }
+
+    /// Work done so far, in the units of [`Machine::with_budget`].
+    pub fn work(&self) -> u64 {
+        self.machine.work()
     }
 
     /// After the iterator is exhausted: whether members longer than the
@@ -103,7 +130,14 @@ impl Iterator for Enumerator<'_> {
         if !self.started {
             self.started = true;
             let init = self.machine.initial();
+            if self.machine.exhausted() {
+                self.exhausted = true;
+                return None;
+            }
             self.enter(init);
+        }
+        if self.exhausted {
+            return None;
         }
         loop {
             if let Some(o) = self.queued.pop() {
@@ -116,6 +150,12 @@ impl Iterator for Enumerator<'_> {
                 let mut succ = Vec::new();
                 for &c in &top.confs {
                     self.machine.step(c, label, &mut succ);
+                }
+                if self.machine.exhausted() {
+                    // `succ` may lack configurations: nothing from here on is listed.
+                    self.exhausted = true;
+                    self.queued.clear();
+                    return None;
                 }
                 succ.sort_unstable();
                 succ.dedup();

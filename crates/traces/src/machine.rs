@@ -12,57 +12,21 @@
 
 use crate::lang::{Elem, Label, Language, Outcome};
 use std::collections::{HashMap, HashSet};
-use std::hash::{BuildHasherDefault, Hasher};
-
-/// The multiply-rotate hash of rustc (FxHash): the arena's keys are small integers and
-/// frames, hashed millions of times by an enumeration; SipHash's protection against
-/// adversarial keys buys nothing here. Lookups only: no iteration order reaches a result.
-#[derive(Debug, Default, Clone, Copy)]
-struct FxHasher(u64);
-
-const FX_SEED: u64 = 0x51_7c_c1_b7_27_22_0a_95;
-
-impl FxHasher {
-    fn add(&mut self, x: u64) {
-        self.0 = (self.0.rotate_left(5) ^ x).wrapping_mul(FX_SEED);
-    }
-}
-
-impl Hasher for FxHasher {
-    fn write(&mut self, bytes: &[u8]) {
-        let mut chunks = bytes.chunks_exact(8);
-        for c in &mut chunks {
-            self.add(u64::from_le_bytes(c.try_into().unwrap_or([0; 8])));
-        }
-        for &b in chunks.remainder() {
-            self.add(u64::from(b));
-        }
-    }
-    fn write_u8(&mut self, x: u8) {
-        self.add(u64::from(x));
-    }
-    fn write_u32(&mut self, x: u32) {
-        self.add(u64::from(x));
-    }
-    fn write_u64(&mut self, x: u64) {
-        self.add(x);
-    }
-    fn write_usize(&mut self, x: usize) {
-        self.add(x as u64);
-    }
-    fn finish(&self) -> u64 {
-        self.0
-    }
-}
-
-type FxBuild = BuildHasherDefault<FxHasher>;
+/// The arena's keys are small integers and frames, hashed millions of times by an
+/// enumeration; SipHash's protection against adversarial keys buys nothing here, and a
+/// fixed hash keeps runs reproducible (lookups only: no iteration order reaches a result).
+/// rustc-hash 2, not the classic multiply-rotate FxHash this crate once wrote itself: the
+/// classic one's low bits, which pick the bucket, barely depend on the frame, and the
+/// arena of a program with nested parallel strings degenerated into long probe chains
+/// (two thirds of the time in key comparisons, quadratic in the arena's size).
+type ArenaHash = rustc_hash::FxBuildHasher;
 
 /// The configurations a closure has visited: a short list (the usual case: a few
 /// alternatives), a hash set once it grows.
 #[derive(Debug, Default)]
 struct Seen {
     few: Vec<Conf>,
-    many: HashSet<Conf, FxBuild>,
+    many: HashSet<Conf, ArenaHash>,
 }
 
 impl Seen {
@@ -129,22 +93,55 @@ struct Node {
 pub struct Machine<'l> {
     lang: &'l Language,
     nodes: Vec<Option<Node>>,
-    index: HashMap<Node, Conf, FxBuild>,
+    index: HashMap<Node, Conf, ArenaHash>,
     /// Emptied buffers for `step` and `close`, which recurse: reused instead of allocated
     /// on every event.
     spare_confs: Vec<Vec<Conf>>,
     spare_seen: Vec<Seen>,
+    /// Expansions and steps done so far, and how many are allowed: see [`Machine::with_budget`].
+    work: u64,
+    budget: u64,
 }
 
 impl<'l> Machine<'l> {
+    /// A machine that never gives up: membership must be decided, however long it takes.
     pub fn new(lang: &'l Language) -> Machine<'l> {
+        Machine::with_budget(lang, u64::MAX)
+    }
+
+    /// A machine that stops working after `budget` units of work (a unit is one
+    /// configuration expanded, stepped or combined into a parallel string). Parallel
+    /// strings around recursion can make the configuration sets of even a small program
+    /// grow exponentially with the trace (membership in shuffles of context-free languages
+    /// is NP-hard); the enumeration and the search for examples, which explore such sets,
+    /// use a budget so that they end and say so instead of running for hours. Once
+    /// [`exhausted`](Machine::exhausted), results are incomplete and the caller must stop.
+    pub fn with_budget(lang: &'l Language, budget: u64) -> Machine<'l> {
         Machine {
             lang,
             nodes: vec![None, None],
             index: HashMap::default(),
             spare_confs: Vec::new(),
             spare_seen: Vec::new(),
+            work: 0,
+            budget,
         }
+    }
+
+    /// Whether the budget is spent: what was computed since may be missing results.
+    pub fn exhausted(&self) -> bool {
+        self.work > self.budget
+    }
+
+    /// Work done so far, in the units of [`Machine::with_budget`].
+    pub fn work(&self) -> u64 {
+        self.work
+    }
+
+    /// Charge `units` of work; `false` when the budget is (now) spent.
+    fn charge(&mut self, units: u64) -> bool {
+        self.work = self.work.saturating_add(units);
+        !self.exhausted()
     }
 
     pub fn language(&self) -> &'l Language {
@@ -192,11 +189,16 @@ impl<'l> Machine<'l> {
 
     /// Expand `c` by leftmost derivation until each result waits for an
     /// event (or is `EMPTY` / `FAILED`); append the results to `out`.
+    /// `out` ends sorted and without duplicates.
     pub fn close(&mut self, c: Conf, out: &mut Vec<Conf>) {
         let mut seen = self.spare_seen.pop().unwrap_or_default();
         self.close_into(c, out, &mut seen);
         seen.clear();
         self.spare_seen.push(seen);
+        // Results are collected with duplicates and deduplicated once: a closure can
+        // have thousands of results, and checking each push against them was quadratic.
+        out.sort_unstable();
+        out.dedup();
     }
 
     fn spare(&mut self) -> Vec<Conf> {
@@ -211,11 +213,11 @@ impl<'l> Machine<'l> {
     fn close_into(&mut self, c: Conf, out: &mut Vec<Conf>, seen: &mut Seen) {
         // Derivation loops that reach no servo are rejected by the analyser;
         // `seen` only keeps a bad grammar from hanging this function.
-        if !seen.insert(c) {
+        if !self.charge(1) || !seen.insert(c) {
             return;
         }
         let Some(node) = self.node(c).cloned() else {
-            push_unique(out, c);
+            out.push(c);
             return;
         };
         match node.frame {
@@ -234,11 +236,11 @@ impl<'l> Machine<'l> {
                     }
                     Elem::Servo(t) => {
                         let s = self.cons(Frame::Start(t), rest);
-                        push_unique(out, s);
+                        out.push(s);
                     }
                     Elem::Cond { yes, no, body } => {
                         let s = self.cons(Frame::Cond { yes, no, body }, rest);
-                        push_unique(out, s);
+                        out.push(s);
                     }
                     Elem::Par(branches) => {
                         let mut sets = Vec::with_capacity(branches.len());
@@ -247,6 +249,12 @@ impl<'l> Machine<'l> {
                             let mut set = Vec::new();
                             self.close(start, &mut set);
                             sets.push(set);
+                        }
+                        let combos = sets
+                            .iter()
+                            .fold(1u64, |n, s| n.saturating_mul(s.len() as u64));
+                        if !self.charge(combos) {
+                            return;
                         }
                         let mut results = Vec::new();
                         for combo in product(&sets) {
@@ -265,7 +273,7 @@ impl<'l> Machine<'l> {
                     self.close_into(s, out, seen);
                 }
             }
-            _ => push_unique(out, c),
+            _ => out.push(c),
         }
     }
 
@@ -282,8 +290,12 @@ impl<'l> Machine<'l> {
         }
     }
 
-    /// Every head-normal configuration reached from `c` by the event `e`.
+    /// Every head-normal configuration reached from `c` by the event `e`, appended to
+    /// `out`, which may then hold duplicates: callers stepping a set deduplicate once.
     pub fn step(&mut self, c: Conf, e: Label, out: &mut Vec<Conf>) {
+        if !self.charge(1) {
+            return;
+        }
         let Some(node) = self.node(c).cloned() else {
             return;
         };
@@ -295,7 +307,7 @@ impl<'l> Machine<'l> {
             && self.encloses(c, t)
             && self.running(c)
         {
-            push_unique(out, FAILED);
+            out.push(FAILED);
         }
         let mut next = self.spare();
         match node.frame {
@@ -341,6 +353,8 @@ impl<'l> Machine<'l> {
                     }
                     let mut moved = self.spare();
                     self.step(*b, e, &mut moved);
+                    moved.sort_unstable();
+                    moved.dedup();
                     for &m in &moved {
                         let mut nb = branches.to_vec();
                         nb[i] = m;
@@ -351,13 +365,13 @@ impl<'l> Machine<'l> {
             }
             _ => {}
         }
+        next.sort_unstable();
+        next.dedup();
         let mut closed = self.spare();
         for &n in &next {
             closed.clear();
             self.close(n, &mut closed);
-            for &c in &closed {
-                push_unique(out, c);
-            }
+            out.extend_from_slice(&closed);
         }
         self.give_back(closed);
         self.give_back(next);
@@ -486,7 +500,8 @@ impl<'l> Machine<'l> {
     /// roots' new ids, in order). Iterative: a configuration of a deep recursion is a
     /// chain as long as the trace, which a recursive copy would overflow the stack on.
     fn compacted(&self, roots: &[Conf]) -> (Machine<'l>, Vec<Conf>) {
-        let mut fresh = Machine::new(self.lang);
+        let mut fresh = Machine::with_budget(self.lang, self.budget);
+        fresh.work = self.work;
         let mut map: HashMap<Conf, Conf> = HashMap::from([(EMPTY, EMPTY), (FAILED, FAILED)]);
         for &root in roots {
             let mut stack = vec![root];
@@ -544,7 +559,15 @@ pub struct Checker<'l> {
 
 impl<'l> Checker<'l> {
     pub fn new(lang: &'l Language) -> Checker<'l> {
-        let mut machine = Machine::new(lang);
+        Checker::with_budget(lang, u64::MAX)
+    }
+
+    /// A checker that gives up after `budget` units of work (see [`Machine::with_budget`]):
+    /// once [`exhausted`](Checker::exhausted), `feed` refuses every event and its answers
+    /// say nothing about membership. For exploring arbitrary programs (fuzzing); an
+    /// executor's checker has no budget.
+    pub fn with_budget(lang: &'l Language, budget: u64) -> Checker<'l> {
+        let mut machine = Machine::with_budget(lang, budget);
         let current = machine.initial();
         Checker {
             machine,
@@ -577,16 +600,26 @@ impl<'l> Checker<'l> {
         self.compactions += 1;
     }
 
-    /// Take one event; `false` (and no change) when it is not allowed here.
+    /// Whether the work budget is spent (never, for [`Checker::new`]).
+    pub fn exhausted(&self) -> bool {
+        self.machine.exhausted()
+    }
+
+    /// Take one event; `false` (and no change) when it is not allowed here, or when the
+    /// budget is spent.
     pub fn feed(&mut self, e: Label) -> bool {
+        if self.machine.exhausted() {
+            return false;
+        }
         let mut next = Vec::new();
         for c in self.current.clone() {
             self.machine.step(c, e, &mut next);
         }
-        if next.is_empty() {
+        if next.is_empty() || self.machine.exhausted() {
             return false;
         }
         next.sort_unstable();
+        next.dedup();
         self.current = next;
         self.matched += 1;
         self.compact_if_large();

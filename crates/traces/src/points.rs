@@ -197,16 +197,21 @@ fn grammar_can_run(lang: &Language, facts: &Facts, start: u32) -> bool {
     false
 }
 
+/// The work the search for examples may do (units of [`Machine::with_budget`]): a few
+/// seconds at most, after which the points not yet reached have no example.
+pub const EXAMPLE_WORK_BUDGET: u64 = 10_000_000;
+
 /// One shortest example trace per outcome point, found breadth-first over
 /// the trie of member prefixes. Gives up on a point after `max_nodes`
-/// prefixes or `max_len` events.
+/// prefixes, `max_len` events or [`EXAMPLE_WORK_BUDGET`]; the examples found
+/// are shortest all the same, since every shorter prefix was searched first.
 pub fn shortest_examples(
     lang: &Language,
     wanted: &[OutcomePoint],
     max_len: usize,
     max_nodes: usize,
 ) -> Vec<(OutcomePoint, Option<Vec<Label>>)> {
-    let mut machine = Machine::new(lang);
+    let mut machine = Machine::with_budget(lang, EXAMPLE_WORK_BUDGET);
     let mut found: Vec<(OutcomePoint, Option<Vec<Label>>)> =
         wanted.iter().map(|p| (*p, None)).collect();
     let mut missing = found.len();
@@ -216,6 +221,11 @@ pub fn shortest_examples(
     while missing > 0 && !frontier.is_empty() && len <= max_len && nodes <= max_nodes {
         let mut next_frontier = Vec::new();
         for (word, confs) in &frontier {
+            if machine.exhausted() {
+                // The configurations of this level may be incomplete: an example found
+                // from them could be a trace with the wrong outcome point.
+                return found;
+            }
             for c in confs {
                 if let Some(o) = machine.accepts(*c) {
                     let p = OutcomePoint::of_trace(lang, word, o);

@@ -621,6 +621,7 @@ fn analysis_section(
         let tcfg = traces::TracesConfig {
             max_len: None,
             limit: traces::DEFAULT_LIMIT,
+            work_limit: traces::DEFAULT_WORK_LIMIT,
             format: Format::Text,
         };
         let summary = || -> Result<usize, InputError> {

@@ -6,6 +6,8 @@ use serde_json::json;
 use std::io::{self, Write};
 use taskgram_traces::{Enumerator, Label, Language, Outcome, OutcomePoint};
 
+pub use taskgram_traces::enumerate::DEFAULT_WORK_BUDGET as DEFAULT_WORK_LIMIT;
+
 /// Length bound used for an infinite language when none is given.
 pub const DEFAULT_INFINITE_MAX_LEN: usize = 10;
 /// Enumeration stops after this many traces unless told otherwise.
@@ -15,6 +17,8 @@ pub const DEFAULT_LIMIT: usize = 100_000;
 pub struct TracesConfig {
     pub max_len: Option<usize>,
     pub limit: usize,
+    /// Work the listing may do, in the units of `taskgram_traces::machine::Machine::with_budget`.
+    pub work_limit: u64,
     pub format: Format,
 }
 
@@ -25,6 +29,8 @@ pub struct Summary {
     pub max_len: usize,
     pub truncated: bool,
     pub limit_hit: bool,
+    /// The listing stopped because its work limit was reached.
+    pub exhausted: bool,
 }
 
 /// The events' names, borrowed: the listing writes millions of them.
@@ -55,7 +61,7 @@ pub fn run(
                 json!(lang.main_name),
                 finite
             )?;
-            let mut e = Enumerator::new(lang, bound);
+            let mut e = Enumerator::with_budget(lang, bound, cfg.work_limit);
             let mut count = 0;
             let mut longest = 0;
             let mut limit_hit = false;
@@ -72,14 +78,19 @@ pub fn run(
                 count += 1;
                 longest = longest.max(w.len());
             }
+            let exhausted = e.exhausted();
             let max_len = if bound == usize::MAX { longest } else { bound };
-            let truncated = limit_hit || e.longer_exists() || !finite;
-            writeln!(out, "],\"max_len\":{max_len},\"truncated\":{truncated}}}")?;
+            let truncated = limit_hit || exhausted || e.longer_exists() || !finite;
+            writeln!(
+                out,
+                "],\"max_len\":{max_len},\"truncated\":{truncated},\"exhausted\":{exhausted}}}"
+            )?;
             Summary {
                 count,
                 max_len,
                 truncated,
                 limit_hit,
+                exhausted,
             }
         }
         Format::Text => {
@@ -94,8 +105,11 @@ pub fn run(
             let mut longest = 0;
             let mut limit_hit = false;
             let mut longer = false;
+            let mut exhausted = false;
+            // One listing per outcome, sharing one work limit.
+            let mut work_left = cfg.work_limit;
             for outcome in Outcome::ALL {
-                let mut e = Enumerator::new(lang, bound);
+                let mut e = Enumerator::with_budget(lang, bound, work_left);
                 let mut first = true;
                 for (w, o) in e.by_ref() {
                     if o != outcome {
@@ -123,14 +137,27 @@ pub fn run(
                     longest = longest.max(w.len());
                 }
                 longer |= e.longer_exists();
-                if limit_hit {
+                exhausted = e.exhausted();
+                work_left = work_left.saturating_sub(e.work());
+                if limit_hit || exhausted {
                     break;
                 }
             }
             let max_len = if bound == usize::MAX { longest } else { bound };
-            let truncated = limit_hit || longer || !finite;
+            let truncated = limit_hit || exhausted || longer || !finite;
             writeln!(out)?;
-            if !truncated {
+            if exhausted {
+                writeln!(
+                    out,
+                    "{count} traces listed: stopped at the work limit ({}), so members of at most {} events may be missing",
+                    cfg.work_limit,
+                    if bound == usize::MAX {
+                        "any number of".to_string()
+                    } else {
+                        bound.to_string()
+                    },
+                )?;
+            } else if !truncated {
                 writeln!(out, "{count} traces: the complete language")?;
             } else if limit_hit {
                 writeln!(
@@ -150,6 +177,7 @@ pub fn run(
                 max_len,
                 truncated,
                 limit_hit,
+                exhausted,
             }
         }
     };
@@ -158,6 +186,16 @@ pub fn run(
             err,
             "note: truncated: stopped after {} traces (--limit)",
             cfg.limit
+        )?;
+    }
+    if summary.exhausted {
+        writeln!(
+            err,
+            "note: truncated: the listing reached its work limit of {} after {} traces. \
+             Parallel strings around recursion make the sets of derivations this program can be in \
+             grow exponentially with the trace; lower --max-len, or raise --work-limit \
+             (a unit is a fraction of a microsecond).",
+            cfg.work_limit, summary.count
         )?;
     }
     Ok(summary)

@@ -149,7 +149,8 @@ fn of_program(path: &str, runs: &[&ScenarioResult]) -> Result<Coverage, InputErr
         let mut hit = 0usize;
         let mut missing = Vec::new();
         let mut too_many = false;
-        for (w, o) in Enumerator::new(lang, usize::MAX) {
+        let mut listing = Enumerator::new(lang, usize::MAX);
+        for (w, o) in listing.by_ref() {
             predicted += 1;
             if predicted > MAX_TRACES {
                 too_many = true;
@@ -167,6 +168,8 @@ fn of_program(path: &str, runs: &[&ScenarioResult]) -> Result<Coverage, InputErr
                 });
             }
         }
+        // A listing cut short by its work limit is as unknown as one too long to keep.
+        too_many |= listing.exhausted();
         missing.sort_by(|a, b| {
             (a.events.len(), &a.events, &a.outcome).cmp(&(b.events.len(), &b.events, &b.outcome))
         });
