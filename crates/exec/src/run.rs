@@ -513,6 +513,14 @@ impl<'s> Run<'s> {
         None
     }
 
+    /// The per-tick stats samples kept (with [`RunOptions::keep_samples`]) since the last
+    /// call, oldest first. A caller that folds them as the run goes (the suite's determinism
+    /// digest) holds one tick's worth instead of the whole run's; what it drains is not in
+    /// the report.
+    pub fn drain_samples(&mut self) -> std::vec::Drain<'_, StatSample> {
+        self.stats.samples.drain(..)
+    }
+
     /// Feeds the events of the last step, writes the recording's summary and returns the
     /// report. Call after [`Run::tick`] has returned the end.
     pub fn finish(self, recorder: &mut dyn Recorder) -> RunReport {

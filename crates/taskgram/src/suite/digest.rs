@@ -187,10 +187,18 @@ impl Recorder for DigestRecorder {
 }
 
 /// Digest of the run's own per-tick statistics (`RunReport::stats`), which
-/// the recorder does not see: contact forces by object.
-pub fn stats_digest(stats: &taskgram_exec::run::RunStats) -> u64 {
-    let mut h = Fnv::new();
-    for s in &stats.samples {
+/// the recorder does not see: contact forces by object. Folded tick by tick
+/// ([`taskgram_exec::Run::drain_samples`]), so that a long run does not keep them.
+#[derive(Debug, Clone, Copy)]
+pub struct StatsDigest(Fnv);
+
+impl StatsDigest {
+    pub fn new() -> StatsDigest {
+        StatsDigest(Fnv::new())
+    }
+
+    pub fn add(&mut self, s: &taskgram_exec::run::StatSample) {
+        let h = &mut self.0;
         h.f64(s.time_secs);
         h.u64(s.tasks.len() as u64);
         for t in &s.tasks {
@@ -204,7 +212,16 @@ pub fn stats_digest(stats: &taskgram_exec::run::RunStats) -> u64 {
             h.f64(*f);
         }
     }
-    h.0
+
+    pub fn finish(&self) -> u64 {
+        self.0.0
+    }
+}
+
+impl Default for StatsDigest {
+    fn default() -> Self {
+        StatsDigest::new()
+    }
 }
 
 #[cfg(test)]

@@ -431,18 +431,27 @@ struct Realized {
 
 fn realize(sc: &Scenario, stop: Option<Arc<AtomicBool>>) -> Result<Realized, String> {
     let mut recorder = DigestRecorder::default();
-    let report = taskgram_exec::run(
-        sc,
-        &mut recorder,
-        &RunOptions {
-            log_every: 1,
-            stop,
-            // The determinism digest hashes them.
-            keep_samples: true,
-        },
-    )
-    .map_err(|e| format!("{}: {e}", sc.path.display()))?;
-    recorder.add(digest::stats_digest(&report.stats));
+    let sim = taskgram_exec::Sim::new(&sc.file.world, sc.dir())
+        .map_err(|e| format!("{}: {e}", sc.path.display()))?;
+    let opts = RunOptions {
+        log_every: 1,
+        stop,
+        // The determinism digest hashes them, a tick at a time.
+        keep_samples: true,
+    };
+    let mut run = taskgram_exec::Run::start(sc, sim, &mut recorder, opts);
+    let mut stats = digest::StatsDigest::new();
+    loop {
+        let ended = run.tick(&mut recorder).is_some();
+        for s in run.drain_samples() {
+            stats.add(&s);
+        }
+        if ended {
+            break;
+        }
+    }
+    let report = run.finish(&mut recorder);
+    recorder.add(stats.finish());
     Ok(Realized { report, recorder })
 }
 
