@@ -31,6 +31,32 @@ fn interrupt(child: &mut std::process::Child) -> std::process::ExitStatus {
     }
 }
 
+/// `taskgram COMMAND tests/data/faults/long_run.toml OPTION PATH` (an hour-long run), with
+/// its output piped.
+fn spawn_on_long_run(command: &str, option: &str, path: &Path) -> std::process::Child {
+    Command::new(env!("CARGO_BIN_EXE_taskgram"))
+        .arg(command)
+        .arg(repo().join("tests/data/faults/long_run.toml"))
+        .arg(option)
+        .arg(path)
+        .env("NO_COLOR", "1")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+/// Ctrl-C: the child must exit with 1, without a panic; its stdout.
+fn interrupt_and_expect_exit_1(mut child: std::process::Child) -> String {
+    let status = interrupt(&mut child);
+    let out = child.wait_with_output().unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert_eq!(status.code(), Some(1), "{stdout}\n{stderr}");
+    stdout
+}
+
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("taskgram-faults-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
@@ -111,16 +137,7 @@ fn a_recording_that_cannot_be_written_fails_a_run_that_otherwise_passed() {
 fn ctrl_c_stops_a_run_prints_the_partial_result_and_finalizes_the_mcap() {
     let dir = scratch("interrupt");
     let mcap = dir.join("run.mcap");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_taskgram"))
-        .arg("run")
-        .arg(repo().join("tests/data/faults/long_run.toml"))
-        .arg("--mcap")
-        .arg(&mcap)
-        .env("NO_COLOR", "1")
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let child = spawn_on_long_run("run", "--mcap", &mcap);
     // The recording exists once the world is built and the run has begun.
     let start = Instant::now();
     while !mcap.exists() {
@@ -131,12 +148,7 @@ fn ctrl_c_stops_a_run_prints_the_partial_result_and_finalizes_the_mcap() {
         std::thread::sleep(Duration::from_millis(20));
     }
     std::thread::sleep(Duration::from_millis(1000));
-    let status = interrupt(&mut child);
-    let out = child.wait_with_output().unwrap();
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(!stderr.contains("panicked"), "{stderr}");
-    assert_eq!(status.code(), Some(1), "{stdout}\n{stderr}");
+    let stdout = interrupt_and_expect_exit_1(child);
     assert!(stdout.contains("end: interrupted"), "{stdout}");
     assert!(stdout.contains("C_wait"), "the partial trace: {stdout}");
     let run = taskgram_record::read_trace(&mcap).unwrap();
@@ -152,23 +164,9 @@ fn ctrl_c_stops_a_run_prints_the_partial_result_and_finalizes_the_mcap() {
 fn ctrl_c_stops_a_suite_and_writes_its_partial_report() {
     let dir = scratch("interrupt-suite");
     let report = dir.join("report.json");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_taskgram"))
-        .arg("test")
-        .arg(repo().join("tests/data/faults/long_run.toml"))
-        .arg("--output")
-        .arg(&report)
-        .env("NO_COLOR", "1")
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let child = spawn_on_long_run("test", "--output", &report);
     std::thread::sleep(Duration::from_millis(1500));
-    let status = interrupt(&mut child);
-    let out = child.wait_with_output().unwrap();
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(!stderr.contains("panicked"), "{stderr}");
-    assert_eq!(status.code(), Some(1), "{stdout}\n{stderr}");
+    let stdout = interrupt_and_expect_exit_1(child);
     assert!(stdout.contains("interrupted"), "{stdout}");
     let report: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
