@@ -106,6 +106,30 @@ impl<'l> Enumerator<'l> {
     }
 }
 
+/// The largest bound `k ≤ max_len` whose listing completes within `budget` units of work in
+/// all, trying k = 0, 1, 2, …: where a listing at a longer bound ran out of work, what can
+/// be listed whole. `None` when not even k = 0 fits. Each try costs about as much as all
+/// before it together when the derivations grow with the prefix, so the search costs about
+/// what the last complete listing does.
+pub fn complete_bound(lang: &Language, max_len: usize, budget: u64) -> Option<usize> {
+    let mut left = budget;
+    let mut best = None;
+    for k in 0..=max_len {
+        let mut e = Enumerator::with_budget(lang, k, left);
+        e.by_ref().for_each(drop);
+        if e.exhausted() {
+            break;
+        }
+        best = Some(k);
+        left = left.saturating_sub(e.work());
+        if !e.longer_exists() {
+            // The whole language is no longer than k.
+            break;
+        }
+    }
+    best
+}
+
 /// Order of children in the walk: endings first, so that a trace's failure
 /// is listed before its continuation.
 fn rank(lang: &Language, l: Label) -> u8 {

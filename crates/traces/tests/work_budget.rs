@@ -4,6 +4,7 @@
 //! (`taskgram traces` on this program, found by fuzzing, ran for hours before the work
 //! budget.)
 
+use taskgram_traces::enumerate::complete_bound;
 use taskgram_traces::points::shortest_examples;
 use taskgram_traces::{Checker, Enumerator, Membership, OutcomePoint, analyse_source, check};
 
@@ -104,4 +105,21 @@ fn a_budgeted_checker_refuses_events_once_spent_and_an_unbudgeted_one_never_is()
     assert!(!budgeted.feed(e), "a spent checker takes nothing");
     assert!(free.feed(e));
     assert!(!free.exhausted());
+}
+
+#[test]
+fn the_longest_bound_that_lists_whole_within_a_budget_is_found() {
+    let a = analysed();
+    let lang = &a.language;
+    // Every trace of at most 4 events takes about 1.3 million units, of at most 5 about 39 million.
+    assert_eq!(complete_bound(lang, 10, 2_000_000), Some(4));
+    assert_eq!(complete_bound(lang, 3, u64::MAX), Some(3));
+    assert_eq!(complete_bound(lang, 10, 0), None);
+    // A finite language lists whole at its longest trace's length.
+    let (_, fig1) = analyse_source("task P; task Q; grammar T { start t  t -> C_P C_Q }")
+        .unwrap_or_else(|d| panic!("{d:#?}"));
+    assert_eq!(
+        complete_bound(&fig1.language, usize::MAX, u64::MAX),
+        Some(4)
+    );
 }

@@ -31,6 +31,8 @@ pub struct Summary {
     pub limit_hit: bool,
     /// The listing stopped because its work limit was reached.
     pub exhausted: bool,
+    /// Then: the largest length up to which a listing completes within the work limit.
+    pub complete_max_len: Option<usize>,
 }
 
 /// The events' names, borrowed: the listing writes millions of them.
@@ -79,18 +81,26 @@ pub fn run(
                 longest = longest.max(w.len());
             }
             let exhausted = e.exhausted();
+            let complete_max_len = exhausted
+                .then(|| complete_bound(lang, bound, cfg))
+                .flatten();
             let max_len = if bound == usize::MAX { longest } else { bound };
             let truncated = limit_hit || exhausted || e.longer_exists() || !finite;
-            writeln!(
+            write!(
                 out,
-                "],\"max_len\":{max_len},\"truncated\":{truncated},\"exhausted\":{exhausted}}}"
+                "],\"max_len\":{max_len},\"truncated\":{truncated},\"exhausted\":{exhausted}"
             )?;
+            if exhausted {
+                write!(out, ",\"complete_max_len\":{}", json!(complete_max_len))?;
+            }
+            writeln!(out, "}}")?;
             Summary {
                 count,
                 max_len,
                 truncated,
                 limit_hit,
                 exhausted,
+                complete_max_len,
             }
         }
         Format::Text => {
@@ -143,6 +153,9 @@ pub fn run(
                     break;
                 }
             }
+            let complete_max_len = exhausted
+                .then(|| complete_bound(lang, bound, cfg))
+                .flatten();
             let max_len = if bound == usize::MAX { longest } else { bound };
             let truncated = limit_hit || exhausted || longer || !finite;
             writeln!(out)?;
@@ -157,6 +170,16 @@ pub fn run(
                         bound.to_string()
                     },
                 )?;
+                match complete_max_len {
+                    Some(k) => writeln!(
+                        out,
+                        "the traces of at most {k} events can be listed whole within the limit: --max-len {k}"
+                    )?,
+                    None => writeln!(
+                        out,
+                        "not even the shortest traces can be listed within the limit"
+                    )?,
+                }
             } else if !truncated {
                 writeln!(out, "{count} traces: the complete language")?;
             } else if limit_hit {
@@ -178,6 +201,7 @@ pub fn run(
                 truncated,
                 limit_hit,
                 exhausted,
+                complete_max_len,
             }
         }
     };
@@ -197,8 +221,19 @@ pub fn run(
              (a unit is a fraction of a microsecond).",
             cfg.work_limit, summary.count
         )?;
+        if let Some(k) = summary.complete_max_len {
+            writeln!(
+                err,
+                "note: `--max-len {k}` lists every trace of at most {k} events within the limit"
+            )?;
+        }
     }
     Ok(summary)
+}
+
+/// After a listing at `bound` ran out of work: the longest shorter bound that lists whole.
+fn complete_bound(lang: &Language, bound: usize, cfg: &TracesConfig) -> Option<usize> {
+    taskgram_traces::enumerate::complete_bound(lang, bound.saturating_sub(1), cfg.work_limit)
 }
 
 /// Shortest-example search bounds for outcome points.
