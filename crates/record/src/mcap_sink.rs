@@ -130,6 +130,24 @@ impl Out<'_> {
             })
     }
 
+    /// The channel and reused message of the topic `prefix` + `name` (one per servo, one per
+    /// predicate), the channel created the first time the name is seen. Looked up by `&str`,
+    /// so a known name costs no allocation.
+    fn per_name<'c, M>(
+        &mut self,
+        cache: &'c mut HashMap<String, (u16, M)>,
+        schema_id: u16,
+        prefix: &str,
+        name: &str,
+        first_message: impl FnOnce() -> M,
+    ) -> Result<&'c mut (u16, M), RecordError> {
+        if !cache.contains_key(name) {
+            let channel = self.add_channel(schema_id, &format!("{prefix}{name}"))?;
+            cache.insert(name.to_owned(), (channel, first_message()));
+        }
+        Ok(cache.get_mut(name).expect("inserted above"))
+    }
+
     fn add_channel(&mut self, schema_id: u16, topic: &str) -> Result<u16, RecordError> {
         self.writer
             .add_channel(schema_id, topic, "protobuf", &BTreeMap::new())
@@ -613,42 +631,32 @@ impl Recorder for McapRecorder {
         out.write(state.fixed.joint_states, t, j)?;
 
         for command in &sample.commands {
-            let (channel, message) = match state.commands.get_mut(command.task.as_str()) {
-                Some(entry) => entry,
-                None => {
-                    let topic = format!("{TOPIC_COMMAND_PREFIX}{}", command.task);
-                    let channel = out.add_channel(state.servo_command_schema, &topic)?;
-                    let message = proto::ServoCommand {
-                        task: command.task.clone(),
-                        ..Default::default()
-                    };
-                    state
-                        .commands
-                        .entry(command.task.clone())
-                        .or_insert((channel, message))
-                }
-            };
+            let (channel, message) = out.per_name(
+                &mut state.commands,
+                state.servo_command_schema,
+                TOPIC_COMMAND_PREFIX,
+                &command.task,
+                || proto::ServoCommand {
+                    task: command.task.clone(),
+                    ..Default::default()
+                },
+            )?;
             (message.tick, message.time_secs) = (tick, t);
             message.linear_mps = Some(command.linear_mps.into());
             message.angular_radps = Some(command.angular_radps.into());
             out.write(*channel, t, message)?;
         }
         for predicate in &sample.predicates {
-            let (channel, message) = match state.predicates.get_mut(predicate.name.as_str()) {
-                Some(entry) => entry,
-                None => {
-                    let topic = format!("{TOPIC_PREDICATE_PREFIX}{}", predicate.name);
-                    let channel = out.add_channel(state.predicate_value_schema, &topic)?;
-                    let message = proto::PredicateValue {
-                        name: predicate.name.clone(),
-                        ..Default::default()
-                    };
-                    state
-                        .predicates
-                        .entry(predicate.name.clone())
-                        .or_insert((channel, message))
-                }
-            };
+            let (channel, message) = out.per_name(
+                &mut state.predicates,
+                state.predicate_value_schema,
+                TOPIC_PREDICATE_PREFIX,
+                &predicate.name,
+                || proto::PredicateValue {
+                    name: predicate.name.clone(),
+                    ..Default::default()
+                },
+            )?;
             (message.tick, message.time_secs) = (tick, t);
             if message.role != predicate.role.as_str() {
                 message.role = predicate.role.as_str().to_owned();
