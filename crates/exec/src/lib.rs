@@ -11,6 +11,7 @@
 //! `docs/vocabulary.md`.
 
 pub mod conflicts;
+pub mod end;
 pub mod eval;
 pub mod interp;
 pub mod run;
@@ -18,6 +19,7 @@ pub mod scenario;
 pub mod servo;
 pub mod vocab;
 
+pub use end::EndKind;
 pub use interp::TraceEvent;
 pub use run::{NoRecorder, Run, RunEnd, RunOptions, RunReport, run, run_with_sim};
 pub use scenario::{LoadError, Scenario};

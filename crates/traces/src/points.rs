@@ -197,6 +197,12 @@ fn grammar_can_run(lang: &Language, facts: &Facts, start: u32) -> bool {
     false
 }
 
+/// The default bounds of [`shortest_examples`]: the longest example it looks
+/// for, and the member prefixes it visits before giving up on a point. Large
+/// enough for every bundled program; the work budget bounds the time.
+pub const EXAMPLE_MAX_LEN: usize = 200;
+pub const EXAMPLE_MAX_NODES: usize = 200_000;
+
 /// The work the search for examples may do (units of [`Machine::with_budget`]): a few
 /// seconds at most, after which the points not yet reached have no example.
 pub const EXAMPLE_WORK_BUDGET: u64 = 10_000_000;
