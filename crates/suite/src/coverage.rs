@@ -3,13 +3,13 @@
 //! What was never realized is listed with a shortest example, so the user
 //! knows which fault scenario to write next.
 
-use super::ScenarioResult;
-use crate::commands::traces::{POINT_SEARCH_LEN, POINT_SEARCH_NODES};
-use crate::input::{InputError, load_program};
+use crate::error::SuiteError;
+use crate::run::ScenarioResult;
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
-use taskgram_traces::{Enumerator, OutcomePoint};
+use taskgram_traces::points::{EXAMPLE_MAX_LEN, EXAMPLE_MAX_NODES};
+use taskgram_traces::{Analysis, Enumerator, OutcomePoint};
 
 /// A finite language with more traces than this is covered by outcome
 /// points only (its `traces` is `None`, as for an infinite one).
@@ -73,7 +73,7 @@ pub struct MissingTrace {
 pub fn compute(
     programs: &[String],
     results: &[ScenarioResult],
-) -> Result<Vec<Coverage>, InputError> {
+) -> Result<Vec<Coverage>, SuiteError> {
     programs
         .iter()
         .map(|p| {
@@ -86,9 +86,26 @@ pub fn compute(
         .collect()
 }
 
-fn of_program(path: &str, runs: &[&ScenarioResult]) -> Result<Coverage, InputError> {
-    let loaded = load_program(Path::new(path), false)?;
-    let a = &loaded.analysis;
+/// Read, parse, resolve and analyse a `.task` file.
+fn load_program(path: &Path) -> Result<Analysis, SuiteError> {
+    let text = std::fs::read_to_string(path).map_err(|source| SuiteError::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    taskgram_traces::analyse_source(&text)
+        .map(|(_, analysis)| analysis)
+        .map_err(|diags| {
+            let source = taskgram_language::Source::new(path.display().to_string(), text);
+            SuiteError::Diagnostics {
+                path: path.to_path_buf(),
+                rendered: taskgram_language::render_all(&diags, &source, false),
+                count: diags.iter().filter(|d| d.is_error()).count(),
+            }
+        })
+}
+
+fn of_program(path: &str, runs: &[&ScenarioResult]) -> Result<Coverage, SuiteError> {
+    let a = &load_program(Path::new(path))?;
     let lang = &a.language;
     let members: Vec<&&ScenarioResult> = runs.iter().filter(|r| r.member).collect();
     let mut point_runs: BTreeMap<&str, usize> = BTreeMap::new();
@@ -119,8 +136,8 @@ fn of_program(path: &str, runs: &[&ScenarioResult]) -> Result<Coverage, InputErr
     let examples = taskgram_traces::points::shortest_examples(
         lang,
         &unrealized,
-        POINT_SEARCH_LEN,
-        POINT_SEARCH_NODES,
+        EXAMPLE_MAX_LEN,
+        EXAMPLE_MAX_NODES,
     );
     let missing_points = examples
         .into_iter()

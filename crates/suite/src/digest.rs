@@ -79,7 +79,7 @@ pub struct DigestRecorder {
 }
 
 impl DigestRecorder {
-    /// Mix in data the recorder did not see (see [`stats_digest`]).
+    /// Mix in data the recorder did not see (a [`StatsDigest`]).
     pub fn add(&mut self, x: u64) {
         self.events.push(x);
     }

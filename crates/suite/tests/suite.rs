@@ -1,9 +1,11 @@
-//! The bundled scenarios and the suite machinery of `taskgram test`, run
-//! through the same library calls as the command, on the real simulator.
+//! The bundled scenarios and the suite machinery behind `taskgram test`, run
+//! through the library on the real simulator: coverage, sweeps, shards and
+//! their merge, the determinism check, bad input, and the JUnit report.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
-use taskgram::suite::{self, ScenarioResult, SuiteConfig, TestReport};
+use taskgram_suite::quick_junit::{NonSuccessKind, Report, TestCaseStatus};
+use taskgram_suite::report::junit;
+use taskgram_suite::{Coverage, End, ScenarioResult, SuiteConfig, TestReport, Verdict};
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
@@ -16,7 +18,7 @@ fn suite_of(paths: &[&str], shard: Option<&str>, repeat: usize) -> TestReport {
         repeat,
         shard: shard.map(|s| s.parse().unwrap()),
     };
-    suite::run_suite(&cfg, None, &|_| {}).unwrap_or_else(|e| panic!("{e}"))
+    taskgram_suite::run_suite(&cfg, None, &|_| {}).unwrap_or_else(|e| panic!("{e}"))
 }
 
 fn describe(r: &ScenarioResult) -> String {
@@ -32,7 +34,7 @@ fn describe(r: &ScenarioResult) -> String {
     )
 }
 
-fn fig1(report: &TestReport) -> &suite::Coverage {
+fn fig1(report: &TestReport) -> &Coverage {
     report
         .coverage
         .iter()
@@ -54,7 +56,7 @@ fn every_bundled_scenario_passes_and_figure_1_is_covered() {
         "failing bundled scenarios:\n{}",
         failed.join("\n")
     );
-    assert_eq!(report.exit_code(), 0);
+    assert_eq!(report.verdict(), Verdict::Passed);
     let c = fig1(&report);
     let traces = c.traces.as_ref().expect("figure 1 has a finite language");
     assert_eq!(
@@ -186,14 +188,14 @@ fn wall_sweep_ends_by_position_and_two_shards_merge_to_the_whole() {
             (PathBuf::from(s), serde_json::to_string(&r).unwrap())
         })
         .collect();
-    let merged = suite::merge(&shards).unwrap_or_else(|e| panic!("{e}"));
+    let merged = taskgram_suite::merge(&shards).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(
         serde_json::to_string(&merged).unwrap(),
         serde_json::to_string(&whole).unwrap(),
         "the merged shards differ from the unsharded sweep"
     );
     // One shard alone is not the suite.
-    let err = suite::merge(&shards[..1]).unwrap_err().to_string();
+    let err = taskgram_suite::merge(&shards[..1]).unwrap_err().to_string();
     assert!(err.contains("missing shards: 1/2"), "{err}");
 }
 
@@ -212,80 +214,149 @@ fn repeat_2_finds_the_nominal_run_identical() {
     );
 }
 
-fn taskgram(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_taskgram"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
-#[test]
-fn a_failing_expectation_exits_1_with_json_and_junit_that_say_why() {
-    let junit = std::env::temp_dir().join(format!("taskgram-suite-{}.xml", std::process::id()));
-    let (code, stdout, stderr) = taskgram(&[
-        "test",
-        "tests/data/suite/fail",
-        "--format",
-        "json",
-        "--jobs",
-        "1",
-        "--junit",
-        junit.to_str().unwrap(),
-    ]);
-    assert_eq!(code, 1, "{stderr}");
-    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
-    let s = &v["scenarios"][0];
-    for key in ["path", "outcome", "member", "expected_ok", "events"] {
-        assert!(s.get(key).is_some(), "scenario result lacks `{key}`: {s}");
-    }
-    assert_eq!(s["outcome"], "success");
-    assert_eq!(s["member"], true);
-    assert_eq!(s["expected_ok"], false);
-    assert_eq!(s["events"][0]["event"], "C_P");
-    let c = &v["coverage"][0];
-    assert_eq!(c["program"], "scenarios/paper-fig1/fig1.task");
-    assert_eq!(c["outcome_points"]["predicted"], 7);
-    assert_eq!(c["outcome_points"]["realized"], 1);
-    assert_eq!(c["outcome_points"]["missing"].as_array().unwrap().len(), 6);
-    assert_eq!(c["traces"]["predicted"], 7);
-    assert_eq!(c["traces"]["realized"], 1);
-    let xml = std::fs::read_to_string(&junit).unwrap();
-    let _ = std::fs::remove_file(&junit);
+fn junit_of(report: &TestReport) -> Report {
+    let mut xml = Vec::new();
+    junit::write(report, &mut xml).unwrap();
+    let xml = String::from_utf8(xml).unwrap();
     assert!(
-        xml.contains(r#"tests="1" failures="1" errors="0""#),
+        xml.starts_with(r#"<?xml version="1.0" encoding="UTF-8"?>"#),
         "{xml}"
     );
-    assert!(
-        xml.contains("<failure message=\"expected outcome point ¬I_Q"),
-        "{xml}"
+    // Read back with an XML parser: the file is well-formed JUnit.
+    Report::deserialize_from_str(&xml).unwrap_or_else(|e| panic!("{e}\n{xml}"))
+}
+
+#[test]
+fn a_failing_expectation_is_a_junit_failure_that_says_why() {
+    let report = suite_of(&["tests/data/suite/fail"], None, 1);
+    assert_eq!(report.verdict(), Verdict::Failed);
+    let r = &report.scenarios[0];
+    assert_eq!(
+        (r.end, r.passed, r.expected_ok),
+        (End::Finished, false, Some(false))
+    );
+    let junit = junit_of(&report);
+    assert_eq!(junit.name.as_deref(), Some(junit::NAME));
+    assert_eq!((junit.tests, junit.failures, junit.errors), (1, 1, 0));
+    let suite = &junit.test_suites[0];
+    assert_eq!(suite.name.as_str(), r.path);
+    assert_eq!((suite.tests, suite.failures, suite.errors), (1, 1, 0));
+    let case = &suite.test_cases[0];
+    assert_eq!(case.name.as_str(), r.run);
+    assert_eq!(case.classname.as_deref(), Some(r.path.as_str()));
+    let TestCaseStatus::NonSuccess {
+        kind,
+        message,
+        description,
+        ..
+    } = &case.status
+    else {
+        panic!("a failed run is not a success: {:?}", case.status);
+    };
+    assert_eq!(*kind, NonSuccessKind::Failure);
+    assert_eq!(
+        message.as_deref(),
+        Some("expected outcome point ¬I_Q, but the run ended at outcome point success")
+    );
+    assert_eq!(
+        description.as_deref(),
+        Some("expected outcome point ¬I_Q, but the run ended at outcome point success")
+    );
+    assert_eq!(
+        case.system_out.as_deref(),
+        Some("trace: C_P G_P C_Q G_Q C_R G_R\noutcome point: success\nmember: true")
     );
 }
 
 #[test]
-fn a_bad_sweep_exits_2_naming_the_parameter_and_its_line() {
-    let (code, stdout, stderr) = taskgram(&["test", "tests/data/suite/bad", "--jobs", "1"]);
-    assert_eq!(code, 2, "{stdout}{stderr}");
-    assert!(stdout.contains("ERROR"), "{stdout}");
+fn a_bad_sweep_is_a_run_that_did_not_load_naming_the_parameter_and_its_line() {
+    let report = suite_of(&["tests/data/suite/bad"], None, 1);
+    assert_eq!(report.verdict(), Verdict::BadInput);
+    assert_eq!(report.summary.errors, 1);
+    let r = &report.scenarios[0];
+    assert_eq!(r.end, End::Error);
+    let error = r.error.as_deref().unwrap_or_default();
     assert!(
-        stdout.contains("no element named `door`") && stdout.contains("unknown_parameter.toml:"),
-        "{stdout}"
+        error.contains("no element named `door`") && error.contains("unknown_parameter.toml:"),
+        "{error}"
+    );
+    let junit = junit_of(&report);
+    assert_eq!((junit.tests, junit.failures, junit.errors), (1, 0, 1));
+    let case = &junit.test_suites[0].test_cases[0];
+    let TestCaseStatus::NonSuccess { kind, message, .. } = &case.status else {
+        panic!("{:?}", case.status);
+    };
+    assert_eq!(*kind, NonSuccessKind::Error);
+    assert!(
+        message.as_deref().is_some_and(|m| m.contains("E0423")),
+        "{message:?}"
+    );
+    // Nothing ran: no trace to show.
+    assert_eq!(case.system_out, None);
+}
+
+#[test]
+fn a_swept_run_carries_its_parameters_as_junit_properties() {
+    let report = suite_of(&["tests/data/suite/sweep/wall_sweep.toml"], Some("1/2"), 1);
+    let junit = junit_of(&report);
+    let suite = &junit.test_suites[0];
+    let props: Vec<(&str, &str)> = suite
+        .properties
+        .iter()
+        .map(|p| (p.name.as_str(), p.value.as_str()))
+        .collect();
+    assert_eq!(
+        props,
+        [
+            ("sweep.parameters", "world.objects.wall.position.0"),
+            ("sweep.runs", "4")
+        ]
+    );
+    let cases: Vec<(&str, Vec<(&str, &str)>)> = suite
+        .test_cases
+        .iter()
+        .map(|c| {
+            let p = c
+                .properties
+                .iter()
+                .map(|p| (p.name.as_str(), p.value.as_str()));
+            (c.name.as_str(), p.collect())
+        })
+        .collect();
+    let file = suite.name.as_str();
+    assert_eq!(
+        cases,
+        [
+            (
+                format!("{file}[1]").as_str(),
+                vec![("world.objects.wall.position.0", "0.625")]
+            ),
+            (
+                format!("{file}[3]").as_str(),
+                vec![("world.objects.wall.position.0", "0.8")]
+            ),
+        ]
+    );
+    // The values are also in the run's output, before its trace.
+    let out = suite.test_cases[0]
+        .system_out
+        .as_deref()
+        .unwrap_or_default();
+    assert!(
+        out.starts_with("world.objects.wall.position.0 = 0.625\ntrace: C_P"),
+        "{out}"
     );
 }
 
 #[test]
-fn shard_and_repeat_options_are_checked() {
-    let (code, _, stderr) = taskgram(&["test", "scenarios", "--shard", "2/2"]);
-    assert_eq!(code, 2);
-    assert!(stderr.contains("0 <= i < n"), "{stderr}");
-    let (code, _, _) = taskgram(&["test", "scenarios", "--repeat", "0"]);
-    assert_eq!(code, 2);
-    let (code, _, stderr) = taskgram(&["test", "no/such/dir"]);
-    assert_eq!(code, 2);
-    assert!(stderr.contains("no/such/dir"), "{stderr}");
+fn a_missing_path_stops_the_suite_naming_it() {
+    let cfg = SuiteConfig {
+        paths: vec![root().join("no/such/dir")],
+        jobs: 1,
+        repeat: 1,
+        shard: None,
+    };
+    let e = taskgram_suite::run_suite(&cfg, None, &|_| {}).unwrap_err();
+    assert!(e.rendered().starts_with("error: cannot read `"), "{e}");
+    assert!(e.to_string().contains("no/such/dir"), "{e}");
 }

@@ -25,6 +25,25 @@ pub enum InputError {
     Other(String),
 }
 
+impl From<taskgram_suite::SuiteError> for InputError {
+    fn from(e: taskgram_suite::SuiteError) -> InputError {
+        use taskgram_suite::SuiteError;
+        match e {
+            SuiteError::Read { path, source } => InputError::Read { path, source },
+            SuiteError::Diagnostics {
+                path,
+                rendered,
+                count,
+            } => InputError::Program {
+                path,
+                rendered,
+                count,
+            },
+            other => InputError::Other(other.to_string()),
+        }
+    }
+}
+
 /// A program loaded from a file, with its analysis and source.
 #[derive(Debug)]
 pub struct Loaded {

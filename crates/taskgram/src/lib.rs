@@ -1,11 +1,9 @@
 //! The `taskgram` command line: each subcommand is a function here that
 //! takes a validated configuration and writes its report; `main.rs` only
-//! parses arguments.
+//! parses arguments. The regression-suite engine is `taskgram-suite`.
 
 pub mod commands;
 pub mod input;
-pub mod suite;
-pub mod sweep;
 
 pub use input::{InputError, load_program};
 

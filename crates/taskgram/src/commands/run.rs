@@ -6,7 +6,7 @@ use std::io::{self, Write};
 use std::path::PathBuf;
 use std::time::Instant;
 use taskgram_exec::Sim;
-use taskgram_exec::{RunEnd, RunOptions, RunReport, Scenario};
+use taskgram_exec::{RunOptions, RunReport, Scenario};
 use taskgram_record::{Fanout, McapRecorder, Recorder, RerunRecorder};
 
 #[derive(Debug, Clone)]
@@ -57,33 +57,6 @@ pub fn execute(
     }
 }
 
-pub fn end_text(end: &RunEnd) -> String {
-    match end {
-        RunEnd::Finished(o) => format!("the grammar finished: {o}"),
-        RunEnd::Timeout {
-            task: Some(t),
-            after_secs,
-        } => format!("`{t}` ran past its timeout of {after_secs} s"),
-        RunEnd::Timeout {
-            task: None,
-            after_secs,
-        } => format!("the run reached its limit of {after_secs} s of simulated time"),
-        RunEnd::Diverged { message } => message.clone(),
-        RunEnd::Interrupted => "interrupted".into(),
-        RunEnd::SimError(m) => format!("simulation error: {m}"),
-    }
-}
-
-pub fn end_kind(end: &RunEnd) -> &'static str {
-    match end {
-        RunEnd::Finished(_) => "finished",
-        RunEnd::Timeout { .. } => "timeout",
-        RunEnd::Diverged { .. } => "diverged",
-        RunEnd::Interrupted => "interrupted",
-        RunEnd::SimError(_) => "sim_error",
-    }
-}
-
 pub fn report_json(scenario: &Scenario, f: &Finished) -> serde_json::Value {
     let r = &f.report;
     let events: Vec<_> = r
@@ -99,8 +72,8 @@ pub fn report_json(scenario: &Scenario, f: &Finished) -> serde_json::Value {
         "events": events,
         "expected": r.expectation.as_ref().map(|e| e.expected.clone()),
         "expected_ok": r.expectation.as_ref().map(|e| e.ok),
-        "end": end_kind(&r.end),
-        "message": end_text(&r.end),
+        "end": r.end.kind().as_str(),
+        "message": r.end.describe(),
         "defect": r.defect,
         "recording_error": r.recording_error,
         "sim_secs": r.sim_secs,
@@ -136,7 +109,7 @@ pub fn print(
             e.time_secs, e.tick, e.label, e.detail
         )?;
     }
-    writeln!(out, "end: {}", end_text(&r.end))?;
+    writeln!(out, "end: {}", r.end.describe())?;
     match (&r.outcome, &r.point) {
         (Some(o), Some(p)) => writeln!(out, "outcome: {o} (outcome point {p})")?,
         _ => writeln!(out, "outcome: none (the run was aborted)")?,
