@@ -42,3 +42,27 @@ fn language_crates_depend_on_no_simulation_or_recording() {
         "the executor must not depend on rerun"
     );
 }
+
+#[test]
+fn the_suite_depends_on_neither_the_binary_nor_a_recording_sink() {
+    let manifest = std::fs::read_to_string(root().join("crates/suite/Cargo.toml")).unwrap();
+    let deps = manifest.split("[dev-dependencies]").next().unwrap();
+    for line in deps.lines().map(str::trim) {
+        let name = line.split(['=', '.', ' ']).next().unwrap_or_default();
+        assert!(
+            !["taskgram", "rerun", "mcap", "clap", "indicatif", "ctrlc"].contains(&name),
+            "crates/suite depends on {name}: `{line}`"
+        );
+        if name == "taskgram-record" {
+            // The workspace declares it without default features: the model and the trait.
+            assert!(
+                !line.contains("features"),
+                "crates/suite turns on recording sinks: `{line}`"
+            );
+        }
+    }
+    assert!(
+        deps.contains("taskgram-record.workspace = true"),
+        "the suite records through `taskgram-record` without its sinks"
+    );
+}
