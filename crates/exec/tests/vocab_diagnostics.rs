@@ -60,6 +60,7 @@ fn cases() -> Vec<(&'static str, String)> {
         ("negative stiffness", control("comply(z = force(-10, k = -1))")),
         ("several errors in one law", control("comply(z = force(-10, q = 0, kk = 1), x = velocity())")),
         ("position law with zero gain", control("comply(x = position(0.1, gain = 0), y = offset(max_speed = 0))")),
+        ("hold law with an argument", control("comply(z = hold(1))")),
         ("unknown comply parameter", control("comply(zz = force(-10))")),
         ("hold with an argument", control("hold(1)")),
         ("joint_move without target", control("joint_move(speed = 1)")),

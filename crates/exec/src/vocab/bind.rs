@@ -1,0 +1,319 @@
+//! Binding a call's arguments to the parameters of its row in the table
+//! ([`super::table`]): by name or by position, with the table's defaults, and
+//! every unknown, duplicate, surplus, missing or ill-typed argument a
+//! diagnostic with its place. The one "did you mean" hint lives here too.
+
+use super::ir::TaskFrame;
+use super::table::{self, ParamDef, ParamDefault, ParamKind, Range};
+use std::collections::HashMap;
+use taskgram_language::ast::{Arg, Call, Value};
+use taskgram_language::{Diagnostic, Span};
+
+/// Adds "did you mean `…`?" to `d` when `name` is close to one of `candidates`.
+pub(crate) fn did_you_mean<'a>(
+    d: Diagnostic,
+    name: &str,
+    candidates: impl IntoIterator<Item = &'a str>,
+) -> Diagnostic {
+    match taskgram_language::resolve::suggest(name, candidates.into_iter()) {
+        Some(s) => d.with_note(format!("did you mean `{s}`?")),
+        None => d,
+    }
+}
+
+/// `a, b or c`.
+pub(crate) fn or_list(items: &[String]) -> String {
+    match items {
+        [] => String::new(),
+        [one] => one.clone(),
+        [init @ .., last] => format!("{} or {last}", init.join(", ")),
+    }
+}
+
+pub(crate) fn value_kind(v: &Value) -> &'static str {
+    match v {
+        Value::Number(..) => "a number",
+        Value::Str(..) => "a string",
+        Value::Name(_) => "a name",
+        Value::List(..) => "a list",
+        Value::Call(_) => "a call",
+    }
+}
+
+/// A call's arguments, bound to a row's parameters. The accessors take the diagnostics
+/// rather than the binder holding them, so that a nested call (an axis law inside
+/// `comply`) can be bound while its parent's binder is alive.
+pub(crate) struct Binder<'c> {
+    call: &'c Call,
+    /// How messages name the call: "`move_to`", "the `z` law".
+    what: String,
+    params: &'static [ParamDef],
+    /// Checks that report at the call once every argument has been read (a negative
+    /// number where the table says "zero or more").
+    after: Vec<Diagnostic>,
+}
+
+impl<'c> Binder<'c> {
+    /// Checks the argument list's shape: unknown and duplicate names, too many positions.
+    pub(crate) fn new(
+        call: &'c Call,
+        what: &str,
+        params: &'static [ParamDef],
+        diags: &mut Vec<Diagnostic>,
+    ) -> Binder<'c> {
+        let names = || params.iter().map(|p| p.name);
+        let mut seen = HashMap::new();
+        for (i, a) in call.args.iter().enumerate() {
+            if let Some(k) = &a.key {
+                if !names().any(|n| n == k.text) {
+                    let d = Diagnostic::error(
+                        "E0310",
+                        k.span,
+                        format!("unknown parameter `{}` of {what}", k.text),
+                    )
+                    .with_label("not a parameter of this strategy or predicate")
+                    .with_note(format!(
+                        "parameters: {}",
+                        names().collect::<Vec<_>>().join(", ")
+                    ));
+                    diags.push(did_you_mean(d, &k.text, names()));
+                } else if let Some(first) = seen.insert(k.text.clone(), a.span) {
+                    diags.push(
+                        Diagnostic::error(
+                            "E0311",
+                            a.span,
+                            format!("parameter `{}` given twice", k.text),
+                        )
+                        .with_secondary(first, "first given here"),
+                    );
+                }
+            } else if i >= params.len() {
+                diags.push(Diagnostic::error(
+                    "E0312",
+                    a.span,
+                    format!("{what} takes at most {} arguments", params.len()),
+                ));
+            }
+        }
+        Binder {
+            call,
+            what: what.to_string(),
+            params,
+            after: Vec::new(),
+        }
+    }
+
+    /// Reports the checks that wait for the whole call.
+    pub(crate) fn finish(self, diags: &mut Vec<Diagnostic>) {
+        diags.extend(self.after);
+    }
+
+    fn param(&self, key: &str) -> &'static ParamDef {
+        self.params
+            .iter()
+            .find(|p| p.name == key)
+            .unwrap_or_else(|| {
+                panic!(
+                    "the vocabulary table gives {} no parameter `{key}`",
+                    self.what
+                )
+            })
+    }
+
+    /// The argument for parameter `key`: by name, or by its position when unnamed.
+    pub(crate) fn arg(&self, key: &str) -> Option<&'c Arg> {
+        let pos = self.params.iter().position(|p| p.name == key)?;
+        self.call
+            .args
+            .iter()
+            .enumerate()
+            .find(|(i, a)| match &a.key {
+                Some(k) => k.text == key,
+                None => *i == pos,
+            })
+            .map(|(_, a)| a)
+    }
+
+    fn missing(&self, key: &str, diags: &mut Vec<Diagnostic>) {
+        diags.push(Diagnostic::error(
+            "E0315",
+            self.call.span,
+            format!("{} needs `{key}`", self.what),
+        ));
+    }
+
+    /// A number parameter, within its range; its default when absent.
+    pub(crate) fn number(&mut self, key: &str, diags: &mut Vec<Diagnostic>) -> f64 {
+        let p = self.param(key);
+        let ParamKind::Number(range) = p.kind else {
+            panic!(
+                "`{key}` of {} is not a number in the vocabulary table",
+                self.what
+            )
+        };
+        let Some(a) = self.arg(key) else {
+            return match p.default {
+                ParamDefault::Number(d) => d,
+                _ => {
+                    self.missing(key, diags);
+                    0.0
+                }
+            };
+        };
+        match &a.value {
+            Value::Number(n, span) => {
+                let positive = range == Range::Positive;
+                if !n.is_finite() || (positive && *n <= 0.0) {
+                    let want = if positive {
+                        "a positive number"
+                    } else {
+                        "a finite number"
+                    };
+                    diags.push(Diagnostic::error(
+                        "E0313",
+                        *span,
+                        format!("`{key}` of {} must be {want}, not {n}", self.what),
+                    ));
+                }
+                if range == Range::NonNegative && *n < 0.0 {
+                    self.after.push(Diagnostic::error(
+                        "E0313",
+                        self.call.span,
+                        format!("`{key}` of {} must not be negative", self.what),
+                    ));
+                }
+                *n
+            }
+            v => {
+                diags.push(Diagnostic::error(
+                    "E0314",
+                    v.span(),
+                    format!(
+                        "`{key}` of {} must be a number, not {}",
+                        self.what,
+                        value_kind(v)
+                    ),
+                ));
+                0.0
+            }
+        }
+    }
+
+    /// A list of numbers, of the table's length when it fixes one (padded or cut to it after
+    /// an error, so the compiler can go on).
+    pub(crate) fn numbers(&mut self, key: &str, diags: &mut Vec<Diagnostic>) -> Vec<f64> {
+        let ParamKind::Numbers(len) = self.param(key).kind else {
+            panic!(
+                "`{key}` of {} is not a list in the vocabulary table",
+                self.what
+            )
+        };
+        let Some(a) = self.arg(key) else {
+            self.missing(key, diags);
+            return vec![0.0; len.unwrap_or(0)];
+        };
+        match &a.value {
+            Value::List(items, span) => {
+                let mut out = Vec::new();
+                for it in items {
+                    match it {
+                        Value::Number(n, _) if n.is_finite() => out.push(*n),
+                        other => diags.push(Diagnostic::error(
+                            "E0314",
+                            other.span(),
+                            format!("`{key}` must be a list of finite numbers"),
+                        )),
+                    }
+                }
+                if let Some(l) = len
+                    && out.len() != l
+                {
+                    diags.push(Diagnostic::error(
+                        "E0316",
+                        *span,
+                        format!(
+                            "`{key}` of {} needs {l} numbers, not {}",
+                            self.what,
+                            items.len()
+                        ),
+                    ));
+                    out.resize(l, 0.0);
+                }
+                out
+            }
+            v => {
+                diags.push(Diagnostic::error(
+                    "E0314",
+                    v.span(),
+                    format!(
+                        "`{key}` of {} must be a list like [0.4, 0.0, 0.1], not {}",
+                        self.what,
+                        value_kind(v)
+                    ),
+                ));
+                vec![0.0; len.unwrap_or(0)]
+            }
+        }
+    }
+
+    /// The name of the object an object parameter gives, with its place, for the compiler
+    /// to look up in the world; `None` when absent (reported when required) or ill-typed.
+    pub(crate) fn object(
+        &mut self,
+        key: &str,
+        diags: &mut Vec<Diagnostic>,
+    ) -> Option<(&'c str, Span)> {
+        let p = self.param(key);
+        debug_assert_eq!(p.kind, ParamKind::Object);
+        let Some(a) = self.arg(key) else {
+            if p.default == ParamDefault::Required {
+                self.missing(key, diags);
+            }
+            return None;
+        };
+        match &a.value {
+            Value::Name(n) => Some((n.text.as_str(), n.span)),
+            Value::Str(s, span) => Some((s.as_str(), *span)),
+            v => {
+                diags.push(Diagnostic::error(
+                    "E0314",
+                    v.span(),
+                    format!(
+                        "`{key}` of {} must name an object, not {}",
+                        self.what,
+                        value_kind(v)
+                    ),
+                ));
+                None
+            }
+        }
+    }
+
+    /// The `frame` parameter, a row of [`table::FRAMES`].
+    pub(crate) fn frame(&mut self, diags: &mut Vec<Diagnostic>) -> TaskFrame {
+        let p = self.param("frame");
+        let default = match p.default {
+            ParamDefault::Name(n) => table::frame(n).map(|f| f.frame),
+            _ => None,
+        }
+        .unwrap_or(TaskFrame::World);
+        let Some(v) = self.arg("frame").map(|a| &a.value) else {
+            return default;
+        };
+        if let Value::Name(n) = v
+            && let Some(f) = table::frame(&n.text)
+        {
+            return f.frame;
+        }
+        let names: Vec<String> = table::FRAMES
+            .iter()
+            .map(|f| format!("`{}`", f.name))
+            .collect();
+        diags.push(Diagnostic::error(
+            "E0317",
+            v.span(),
+            format!("`frame` must be {}", or_list(&names)),
+        ));
+        default
+    }
+}

@@ -1,0 +1,870 @@
+//! The vocabulary, said once: every control strategy, axis law, task frame,
+//! predicate, value function and signal, with its parameters (in positional
+//! order), their defaults, units and one line of documentation each.
+//!
+//! The binder (`bind.rs`) checks a call's arguments against these rows and
+//! fills in their defaults, the compiler (`compile.rs`) turns a bound call
+//! into the IR by the row's id, the "did you mean" hints and the lists in
+//! error messages come from the rows' names, and the tables of
+//! `docs/vocabulary.md` are generated from them ([`super::doc`]). A new
+//! strategy, law, frame, predicate, function or signal is a new row (with
+//! the id the compiler handles or the value it compiles to); a new property of
+//! every row is a new field.
+
+use super::ir::{DEFAULT_MAX_SLIP_M, Signal, TaskFrame};
+
+/// What a parameter takes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ParamKind {
+    /// A number within the range.
+    Number(Range),
+    /// A list of finite numbers: exactly that many when `Some`.
+    Numbers(Option<usize>),
+    /// The name of an object of the world (a name or a string).
+    Object,
+    /// A task frame: the name of a row of [`FRAMES`].
+    Frame,
+    /// An axis law: a row of [`LAWS`], a bare number (a velocity) or `hold`.
+    Law,
+    /// A value: a number, a signal or a function of values.
+    Value,
+}
+
+/// The numbers a [`ParamKind::Number`] accepts; every one must be finite.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Range {
+    Finite,
+    /// Greater than zero.
+    Positive,
+    /// Zero or more.
+    NonNegative,
+}
+
+/// What an absent parameter means.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ParamDefault {
+    /// It must be given.
+    Required,
+    /// Nothing: the row's documentation says what its absence means.
+    Absent,
+    Number(f64),
+    /// A name (a frame, `any` object).
+    Name(&'static str),
+}
+
+/// One parameter of a strategy, law, predicate or function.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ParamDef {
+    pub name: &'static str,
+    pub kind: ParamKind,
+    pub default: ParamDefault,
+    /// SI unit of a number (`""` for none).
+    pub unit: &'static str,
+    pub doc: &'static str,
+}
+
+impl ParamDef {
+    const fn required(
+        name: &'static str,
+        kind: ParamKind,
+        unit: &'static str,
+        doc: &'static str,
+    ) -> ParamDef {
+        ParamDef {
+            name,
+            kind,
+            default: ParamDefault::Required,
+            unit,
+            doc,
+        }
+    }
+
+    const fn number(
+        name: &'static str,
+        range: Range,
+        default: f64,
+        unit: &'static str,
+        doc: &'static str,
+    ) -> ParamDef {
+        ParamDef {
+            name,
+            kind: ParamKind::Number(range),
+            default: ParamDefault::Number(default),
+            unit,
+            doc,
+        }
+    }
+
+    const fn optional(
+        name: &'static str,
+        kind: ParamKind,
+        default: ParamDefault,
+        doc: &'static str,
+    ) -> ParamDef {
+        ParamDef {
+            name,
+            kind,
+            default,
+            unit: "",
+            doc,
+        }
+    }
+}
+
+/// Which strategy a row is, for the compiler.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StrategyId {
+    MoveTo,
+    MoveBy,
+    Comply,
+    Hold,
+    JointMove,
+    Gripper,
+}
+
+/// A control strategy: what a task's `control` may name.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StrategyDef {
+    pub name: &'static str,
+    pub id: StrategyId,
+    pub params: &'static [ParamDef],
+    /// The axes it commands.
+    pub owns: &'static str,
+    pub doc: &'static str,
+}
+
+/// Which axis law a row is, for the compiler.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LawId {
+    Force,
+    Velocity,
+    Position,
+    Offset,
+    Hold,
+}
+
+/// A constraint equation on one axis of `comply`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LawDef {
+    pub name: &'static str,
+    pub id: LawId,
+    pub params: &'static [ParamDef],
+    /// Whether it may be written as a bare name (`z = hold`).
+    pub bare: bool,
+    pub doc: &'static str,
+}
+
+/// A task frame: the axes a Cartesian strategy's laws are expressed in.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FrameDef {
+    pub name: &'static str,
+    pub frame: TaskFrame,
+    pub doc: &'static str,
+}
+
+/// Which predicate a row is, for the compiler.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PredicateId {
+    At,
+    Against,
+    Contact,
+    PathClear,
+    Holding,
+}
+
+/// A predicate of the vocabulary, beside comparisons and the connectives.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PredicateDef {
+    pub name: &'static str,
+    pub id: PredicateId,
+    /// Other names it answers to.
+    pub aliases: &'static [&'static str],
+    pub params: &'static [ParamDef],
+    /// Whether it may be written as a bare name (`invariant not contact`).
+    pub bare: bool,
+    /// Whether it is also written `E NAME OBJ(…)`: its first parameter, an object, after
+    /// the name, the others in the parentheses.
+    pub infix: bool,
+    /// When it is true.
+    pub doc: &'static str,
+    /// Its margin, in its own units.
+    pub margin: &'static str,
+}
+
+/// Which value function a row is, for the compiler.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FunctionId {
+    Abs,
+    Distance,
+    ContactForce,
+}
+
+/// A function in a value expression (`abs(fx) < 5`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FunctionDef {
+    pub name: &'static str,
+    pub id: FunctionId,
+    pub params: &'static [ParamDef],
+    /// Unit of its value (`""`: that of its argument).
+    pub unit: &'static str,
+    pub doc: &'static str,
+}
+
+/// A scalar the robot reads every tick, named in a comparison.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SignalDef {
+    pub name: &'static str,
+    pub signal: Signal,
+    pub unit: &'static str,
+    pub doc: &'static str,
+}
+
+const GAIN: ParamDef = ParamDef::number(
+    "gain",
+    Range::Positive,
+    2.0,
+    "1/s",
+    "position gain: the commanded speed per metre of error",
+);
+const MAX_SPEED: ParamDef = ParamDef::number(
+    "max_speed",
+    Range::Positive,
+    0.1,
+    "m/s",
+    "speed limit of each axis",
+);
+const FRAME: ParamDef = ParamDef::optional(
+    "frame",
+    ParamKind::Frame,
+    ParamDefault::Name("world"),
+    "the frame of the axes",
+);
+
+/// `comply`'s law on one axis.
+const fn axis(name: &'static str, doc: &'static str) -> ParamDef {
+    ParamDef::optional(name, ParamKind::Law, ParamDefault::Absent, doc)
+}
+
+/// `OBJ`, the object a predicate or function is about.
+const OBJECT: ParamDef = ParamDef::required("object", ParamKind::Object, "", "the object");
+
+pub static STRATEGIES: &[StrategyDef] = &[
+    StrategyDef {
+        name: "move_to",
+        id: StrategyId::MoveTo,
+        params: &[
+            ParamDef::required(
+                "target",
+                ParamKind::Numbers(Some(3)),
+                "m",
+                "where the tool point goes, `[x, y, z]` in the world frame",
+            ),
+            GAIN,
+            MAX_SPEED,
+            ParamDef::optional(
+                "frame",
+                ParamKind::Frame,
+                ParamDefault::Name("world"),
+                "only `world`: targets are world coordinates",
+            ),
+        ],
+        owns: "x y z, holds rx ry rz",
+        doc: "position control `u = PC(Δr)`: `v = gain·(target − r)`, each axis at most `max_speed`",
+    },
+    StrategyDef {
+        name: "move_by",
+        id: StrategyId::MoveBy,
+        params: &[
+            ParamDef::required(
+                "delta",
+                ParamKind::Numbers(Some(3)),
+                "m",
+                "how far the tool point goes from where the servo started, `[dx, dy, dz]` in `frame`",
+            ),
+            GAIN,
+            MAX_SPEED,
+            FRAME,
+        ],
+        owns: "as `move_to`",
+        doc: "the same, to the start pose plus `delta`",
+    },
+    StrategyDef {
+        name: "comply",
+        id: StrategyId::Comply,
+        params: &[
+            axis("x", "the law along x (at least one axis must be given)"),
+            axis("y", "the law along y"),
+            axis("z", "the law along z"),
+            axis("rx", "the law about x"),
+            axis("ry", "the law about y"),
+            axis("rz", "the law about z"),
+            FRAME,
+        ],
+        owns: "the axes given",
+        doc: "one constraint equation per axis, the paper's `C_R`; axes not given are left to others",
+    },
+    StrategyDef {
+        name: "hold",
+        id: StrategyId::Hold,
+        params: &[],
+        owns: "all six",
+        doc: "keep the tool where it is",
+    },
+    StrategyDef {
+        name: "joint_move",
+        id: StrategyId::JointMove,
+        params: &[
+            ParamDef::required(
+                "target",
+                ParamKind::Numbers(None),
+                "rad",
+                "the joints' goal positions, in the URDF's joint order",
+            ),
+            ParamDef::number(
+                "speed",
+                Range::Positive,
+                0.5,
+                "rad/s",
+                "speed limit of each joint",
+            ),
+            ParamDef::number(
+                "gain",
+                Range::Positive,
+                3.0,
+                "1/s",
+                "position gain: the commanded speed per radian of error",
+            ),
+        ],
+        owns: "all",
+        doc: "joint-space move, each joint at most `speed`",
+    },
+    StrategyDef {
+        name: "gripper",
+        id: StrategyId::Gripper,
+        params: &[
+            ParamDef::required(
+                "width",
+                ParamKind::Number(Range::NonNegative),
+                "m",
+                "the opening between the fingers",
+            ),
+            ParamDef::number(
+                "force",
+                Range::Positive,
+                20.0,
+                "N",
+                "the most the fingers squeeze with",
+            ),
+        ],
+        owns: "the gripper",
+        doc: "open or close the fingers to `width`, squeezing with at most `force`",
+    },
+];
+
+const LAW_MAX_SPEED: ParamDef =
+    ParamDef::number("max_speed", Range::Positive, 0.1, "m/s", "speed limit");
+
+/// In this order in messages: "use force(...), velocity(...), … or hold".
+pub static LAWS: &[LawDef] = &[
+    LawDef {
+        name: "force",
+        id: LawId::Force,
+        params: &[
+            ParamDef::required(
+                "set",
+                ParamKind::Number(Range::Finite),
+                "N",
+                "the set-point `f_d`: the force the tool applies along the axis (`set = -10` on z presses down with 10 N)",
+            ),
+            ParamDef::number(
+                "q",
+                Range::Positive,
+                2e-4,
+                "(m/s)/N",
+                "admittance gain; above about 5e-4 a stiff contact oscillates at a 1 ms step",
+            ),
+            ParamDef::number(
+                "k",
+                Range::NonNegative,
+                0.0,
+                "N/m",
+                "stiffness toward the start position plus `offset`",
+            ),
+            ParamDef::number(
+                "offset",
+                Range::Finite,
+                0.0,
+                "m",
+                "where the stiffness pulls, from the start position",
+            ),
+            ParamDef::number("max_speed", Range::Positive, 0.05, "m/s", "speed limit"),
+        ],
+        bare: false,
+        doc: "force compliance `u = q(kΔr − (f − set))`: `f` is the force the tool applies along the axis, `Δr` the offset from the start position plus `offset`",
+    },
+    LawDef {
+        name: "velocity",
+        id: LawId::Velocity,
+        params: &[ParamDef::required(
+            "v",
+            ParamKind::Number(Range::Finite),
+            "m/s",
+            "the velocity",
+        )],
+        bare: false,
+        doc: "a constant velocity; a bare number (`x = 0.02`) is the same",
+    },
+    LawDef {
+        name: "position",
+        id: LawId::Position,
+        params: &[
+            ParamDef::required(
+                "target",
+                ParamKind::Number(Range::Finite),
+                "m",
+                "the coordinate to reach",
+            ),
+            GAIN,
+            LAW_MAX_SPEED,
+        ],
+        bare: false,
+        doc: "position control `v = gain·(target − r)` to an absolute coordinate",
+    },
+    LawDef {
+        name: "offset",
+        id: LawId::Offset,
+        params: &[
+            ParamDef::required(
+                "target",
+                ParamKind::Number(Range::Finite),
+                "m",
+                "how far from the start position",
+            ),
+            GAIN,
+            LAW_MAX_SPEED,
+        ],
+        bare: false,
+        doc: "position control to the start position plus `target`",
+    },
+    LawDef {
+        name: "hold",
+        id: LawId::Hold,
+        params: &[],
+        bare: true,
+        doc: "keep the axis still (`hold` or `hold()`)",
+    },
+];
+
+pub static FRAMES: &[FrameDef] = &[
+    FrameDef {
+        name: "world",
+        frame: TaskFrame::World,
+        doc: "the world's axes",
+    },
+    FrameDef {
+        name: "tool",
+        frame: TaskFrame::Tool,
+        doc: "the tool frame's axes as they were when the servo started, at the tool point",
+    },
+];
+
+/// In this order in messages.
+pub static PREDICATES: &[PredicateDef] = &[
+    PredicateDef {
+        name: "at",
+        id: PredicateId::At,
+        aliases: &[],
+        params: &[
+            ParamDef::required(
+                "target",
+                ParamKind::Numbers(Some(3)),
+                "m",
+                "the point, `[x, y, z]` in the world frame",
+            ),
+            ParamDef::number("tol", Range::Positive, 0.005, "m", "how close"),
+        ],
+        bare: false,
+        infix: false,
+        doc: "the tool is within `tol` of `target`",
+        margin: "tol − distance",
+    },
+    PredicateDef {
+        name: "against",
+        id: PredicateId::Against,
+        aliases: &[],
+        params: &[
+            OBJECT,
+            ParamDef::number("force", Range::Finite, 1.0, "N", "the least normal force"),
+            ParamDef::number(
+                "dwell",
+                Range::Finite,
+                0.0,
+                "s",
+                "how long the force must have held",
+            ),
+        ],
+        bare: false,
+        infix: true,
+        doc: "the tool touches `OBJ` with a normal force of at least `force`, for at least `dwell`",
+        margin: "force − threshold",
+    },
+    PredicateDef {
+        name: "contact",
+        id: PredicateId::Contact,
+        aliases: &["touching"],
+        params: &[ParamDef::optional(
+            "object",
+            ParamKind::Object,
+            ParamDefault::Name("any"),
+            "the object; `any`: anything",
+        )],
+        bare: true,
+        infix: false,
+        doc: "the tool touches `OBJ` (anything when left out)",
+        margin: "the normal force",
+    },
+    PredicateDef {
+        name: "path_clear",
+        id: PredicateId::PathClear,
+        aliases: &["path"],
+        params: &[OBJECT],
+        bare: false,
+        infix: false,
+        doc: "a straight sweep of the tool toward `OBJ` hits nothing else first (the paper's \"there exists a collision-free path from r to C\")",
+        margin: "±1",
+    },
+    PredicateDef {
+        name: "holding",
+        id: PredicateId::Holding,
+        aliases: &[],
+        params: &[
+            OBJECT,
+            ParamDef::number(
+                "force",
+                Range::Finite,
+                2.0,
+                "N",
+                "the least normal force of each finger",
+            ),
+            ParamDef::number(
+                "slip",
+                Range::Positive,
+                DEFAULT_MAX_SLIP_M,
+                "m",
+                "how far `OBJ` may move in the hand (a grasped peg rocks about 0.2 mm when the arm starts; one that slides in the fingers goes further)",
+            ),
+        ],
+        bare: false,
+        infix: false,
+        doc: "both fingers touch `OBJ`, each with at least `force`, and `OBJ` moves with the hand: since the fingers got that grip, its centre has moved less than `slip` in the tool frame",
+        margin: "the smaller of weakest finger force − threshold and `slip` − distance moved",
+    },
+];
+
+/// In this order in messages.
+pub static FUNCTIONS: &[FunctionDef] = &[
+    FunctionDef {
+        name: "abs",
+        id: FunctionId::Abs,
+        params: &[ParamDef::required("v", ParamKind::Value, "", "a value")],
+        unit: "",
+        doc: "the absolute value of `v`",
+    },
+    FunctionDef {
+        name: "distance",
+        id: FunctionId::Distance,
+        params: &[OBJECT],
+        unit: "m",
+        doc: "the distance from the tool to `OBJ`",
+    },
+    FunctionDef {
+        name: "contact_force",
+        id: FunctionId::ContactForce,
+        params: &[OBJECT],
+        unit: "N",
+        doc: "the normal force of the tool's contact with `OBJ` (0 when apart)",
+    },
+];
+
+/// In this order in messages.
+pub static SIGNALS: &[SignalDef] = &[
+    SignalDef {
+        name: "fx",
+        signal: Signal::Force(0),
+        unit: "N",
+        doc: "force the environment exerts on the tool along world x",
+    },
+    SignalDef {
+        name: "fy",
+        signal: Signal::Force(1),
+        unit: "N",
+        doc: "the same along world y",
+    },
+    SignalDef {
+        name: "fz",
+        signal: Signal::Force(2),
+        unit: "N",
+        doc: "the same along world z (pressing down on a table reads `fz > 0`)",
+    },
+    SignalDef {
+        name: "tx",
+        signal: Signal::Torque(0),
+        unit: "N·m",
+        doc: "torque the environment exerts on the tool about world x",
+    },
+    SignalDef {
+        name: "ty",
+        signal: Signal::Torque(1),
+        unit: "N·m",
+        doc: "the same about world y",
+    },
+    SignalDef {
+        name: "tz",
+        signal: Signal::Torque(2),
+        unit: "N·m",
+        doc: "the same about world z",
+    },
+    SignalDef {
+        name: "f",
+        signal: Signal::ForceNorm,
+        unit: "N",
+        doc: "the magnitude of the force",
+    },
+    SignalDef {
+        name: "t",
+        signal: Signal::TorqueNorm,
+        unit: "N·m",
+        doc: "the magnitude of the torque",
+    },
+    SignalDef {
+        name: "fx_sensor",
+        signal: Signal::SensorForce(0),
+        unit: "N",
+        doc: "`fx` in the F/T sensor's frame",
+    },
+    SignalDef {
+        name: "fy_sensor",
+        signal: Signal::SensorForce(1),
+        unit: "N",
+        doc: "`fy` in the F/T sensor's frame",
+    },
+    SignalDef {
+        name: "fz_sensor",
+        signal: Signal::SensorForce(2),
+        unit: "N",
+        doc: "`fz` in the F/T sensor's frame",
+    },
+    SignalDef {
+        name: "tx_sensor",
+        signal: Signal::SensorTorque(0),
+        unit: "N·m",
+        doc: "`tx` in the F/T sensor's frame",
+    },
+    SignalDef {
+        name: "ty_sensor",
+        signal: Signal::SensorTorque(1),
+        unit: "N·m",
+        doc: "`ty` in the F/T sensor's frame",
+    },
+    SignalDef {
+        name: "tz_sensor",
+        signal: Signal::SensorTorque(2),
+        unit: "N·m",
+        doc: "`tz` in the F/T sensor's frame",
+    },
+    SignalDef {
+        name: "x",
+        signal: Signal::Position(0),
+        unit: "m",
+        doc: "the tool point's position, world frame",
+    },
+    SignalDef {
+        name: "y",
+        signal: Signal::Position(1),
+        unit: "m",
+        doc: "the same along y",
+    },
+    SignalDef {
+        name: "z",
+        signal: Signal::Position(2),
+        unit: "m",
+        doc: "the same along z",
+    },
+    SignalDef {
+        name: "vx",
+        signal: Signal::Velocity(0),
+        unit: "m/s",
+        doc: "the tool point's velocity, world frame",
+    },
+    SignalDef {
+        name: "vy",
+        signal: Signal::Velocity(1),
+        unit: "m/s",
+        doc: "the same along y",
+    },
+    SignalDef {
+        name: "vz",
+        signal: Signal::Velocity(2),
+        unit: "m/s",
+        doc: "the same along z",
+    },
+    SignalDef {
+        name: "speed",
+        signal: Signal::Speed,
+        unit: "m/s",
+        doc: "the magnitude of the velocity",
+    },
+    SignalDef {
+        name: "elapsed",
+        signal: Signal::Elapsed,
+        unit: "s",
+        doc: "time since the task's servo started",
+    },
+    SignalDef {
+        name: "time",
+        signal: Signal::Time,
+        unit: "s",
+        doc: "simulated time since the run started",
+    },
+    SignalDef {
+        name: "gripper_width",
+        signal: Signal::GripperWidth,
+        unit: "m",
+        doc: "the opening between the fingers",
+    },
+];
+
+pub fn strategy(name: &str) -> Option<&'static StrategyDef> {
+    STRATEGIES.iter().find(|d| d.name == name)
+}
+
+pub fn law(name: &str) -> Option<&'static LawDef> {
+    LAWS.iter().find(|d| d.name == name)
+}
+
+pub fn frame(name: &str) -> Option<&'static FrameDef> {
+    FRAMES.iter().find(|d| d.name == name)
+}
+
+/// By its name or an alias.
+pub fn predicate(name: &str) -> Option<&'static PredicateDef> {
+    PREDICATES
+        .iter()
+        .find(|d| d.name == name || d.aliases.contains(&name))
+}
+
+pub fn function(name: &str) -> Option<&'static FunctionDef> {
+    FUNCTIONS.iter().find(|d| d.name == name)
+}
+
+pub fn signal(name: &str) -> Option<&'static SignalDef> {
+    SIGNALS.iter().find(|d| d.name == name)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::collections::BTreeSet;
+
+    fn all_params() -> impl Iterator<Item = (&'static str, &'static ParamDef)> {
+        let s = STRATEGIES
+            .iter()
+            .flat_map(|d| d.params.iter().map(move |p| (d.name, p)));
+        let l = LAWS
+            .iter()
+            .flat_map(|d| d.params.iter().map(move |p| (d.name, p)));
+        let p = PREDICATES
+            .iter()
+            .flat_map(|d| d.params.iter().map(move |p| (d.name, p)));
+        let f = FUNCTIONS
+            .iter()
+            .flat_map(|d| d.params.iter().map(move |p| (d.name, p)));
+        s.chain(l).chain(p).chain(f)
+    }
+
+    #[test]
+    fn names_are_unique_within_each_table() {
+        fn unique<'a>(what: &str, names: impl Iterator<Item = &'a str>) {
+            let mut seen = BTreeSet::new();
+            for n in names {
+                assert!(seen.insert(n), "{what} `{n}` is defined twice");
+            }
+        }
+        unique("strategy", STRATEGIES.iter().map(|d| d.name));
+        unique("law", LAWS.iter().map(|d| d.name));
+        unique("frame", FRAMES.iter().map(|d| d.name));
+        unique(
+            "predicate",
+            PREDICATES
+                .iter()
+                .flat_map(|d| std::iter::once(d.name).chain(d.aliases.iter().copied())),
+        );
+        unique("function", FUNCTIONS.iter().map(|d| d.name));
+        unique("signal", SIGNALS.iter().map(|d| d.name));
+        for d in STRATEGIES {
+            unique(d.name, d.params.iter().map(|p| p.name));
+        }
+        for d in LAWS {
+            unique(d.name, d.params.iter().map(|p| p.name));
+        }
+        for d in PREDICATES {
+            unique(d.name, d.params.iter().map(|p| p.name));
+        }
+    }
+
+    #[test]
+    fn defaults_fit_their_parameters() {
+        for (of, p) in all_params() {
+            match (p.kind, p.default) {
+                (ParamKind::Number(range), ParamDefault::Number(d)) => {
+                    let ok = d.is_finite()
+                        && match range {
+                            Range::Finite => true,
+                            Range::Positive => d > 0.0,
+                            Range::NonNegative => d >= 0.0,
+                        };
+                    assert!(
+                        ok,
+                        "the default of `{}` of `{of}` is outside its range",
+                        p.name
+                    );
+                }
+                (ParamKind::Frame, ParamDefault::Name(n)) => {
+                    assert!(
+                        frame(n).is_some(),
+                        "`{of}`'s default frame `{n}` is no frame"
+                    )
+                }
+                (ParamKind::Object, ParamDefault::Name(n)) => assert_eq!(n, "any"),
+                (_, ParamDefault::Required | ParamDefault::Absent) => {}
+                (kind, default) => {
+                    panic!(
+                        "`{}` of `{of}`: a {kind:?} cannot default to {default:?}",
+                        p.name
+                    )
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn bare_rows_take_no_required_parameter() {
+        for d in LAWS.iter().filter(|d| d.bare) {
+            assert!(
+                d.params.is_empty(),
+                "bare law `{}` takes parameters",
+                d.name
+            );
+        }
+        for d in PREDICATES.iter().filter(|d| d.bare) {
+            assert!(
+                d.params.iter().all(|p| p.default != ParamDefault::Required),
+                "bare predicate `{}` needs a parameter",
+                d.name
+            );
+        }
+        for d in PREDICATES.iter().filter(|d| d.infix) {
+            assert_eq!(d.params.first().map(|p| p.kind), Some(ParamKind::Object));
+        }
+    }
+}
