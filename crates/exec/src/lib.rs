@@ -3,7 +3,7 @@
 //! control tick and command the axes they own; goals, invariants and
 //! conditions ([`vocab`], [`eval`]) are evaluated every tick with their
 //! margins; the interpreter ([`interp`]) expands the grammar by leftmost
-//! derivation; [`run`] drives the loop, applies faults, detects timeouts and
+//! derivation; [`run`](mod@run) drives the loop, applies faults, detects timeouts and
 //! divergence, records the run through a [`taskgram_record::Recorder`], and
 //! checks the realized trace against the predicted language.
 //!
@@ -19,7 +19,7 @@ pub mod servo;
 pub mod vocab;
 
 pub use interp::TraceEvent;
-pub use run::{NoRecorder, Run, RunEnd, RunOptions, RunReport, run, run_with_sim};
+pub use run::{Defect, NoRecorder, Run, RunEnd, RunOptions, RunReport, run, run_with_sim};
 pub use scenario::{LoadError, Scenario};
 /// Rapier solver iterations per step when the scenario sets none.
 pub use taskgram_sim::DEFAULT_SOLVER_ITERATIONS;
