@@ -64,7 +64,13 @@ impl<'c> Binder<'c> {
         let names = || params.iter().map(|p| p.name);
         let mut seen = HashMap::new();
         for (i, a) in call.args.iter().enumerate() {
-            if let Some(k) = &a.key {
+            if params.is_empty() {
+                diags.push(Diagnostic::error(
+                    "E0312",
+                    a.span,
+                    format!("{what} takes no arguments"),
+                ));
+            } else if let Some(k) = &a.key {
                 if !names().any(|n| n == k.text) {
                     let d = Diagnostic::error(
                         "E0310",
@@ -226,7 +232,7 @@ impl<'c> Binder<'c> {
                     }
                 }
                 if let Some(l) = len
-                    && out.len() != l
+                    && items.len() != l
                 {
                     diags.push(Diagnostic::error(
                         "E0316",
@@ -237,6 +243,8 @@ impl<'c> Binder<'c> {
                             items.len()
                         ),
                     ));
+                }
+                if let Some(l) = len {
                     out.resize(l, 0.0);
                 }
                 out

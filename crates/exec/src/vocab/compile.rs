@@ -191,7 +191,7 @@ impl Compiler<'_> {
                         axes[i] = self.axis_law(&arg.value, axis);
                     }
                 }
-                if axes.iter().all(Option::is_none) {
+                if AXIS_NAMES.iter().all(|axis| a.arg(axis).is_none()) {
                     self.err(
                         "E0315",
                         call.span,
