@@ -254,29 +254,15 @@ fn difference(a: &Realized, b: &Realized, run: usize) -> Option<String> {
 }
 
 /// Where a non-member trace left the language, as `taskgram check` reports it.
-fn divergence(sc: &Scenario, r: &RunReport) -> Option<Divergence> {
-    if r.member || r.outcome.is_none() {
-        return None;
-    }
-    let lang = &sc.analysis.language;
-    let labels: Vec<_> = r.events.iter().map(|e| lang.label(&e.label)).collect();
-    match taskgram_traces::check(lang, &labels) {
-        taskgram_traces::Membership::NotMember {
-            matched,
-            expected,
-            got,
-        } => Some(Divergence {
-            matched,
-            expected: expected.iter().map(|l| lang.name(*l).to_string()).collect(),
-            got: got.and_then(|i| r.events.get(i)).map(|e| e.label.clone()),
-        }),
-        // Every event matched but the outcome is not one the language gives it.
-        taskgram_traces::Membership::Member(_) => Some(Divergence {
-            matched: r.events.len(),
-            expected: Vec::new(),
-            got: None,
-        }),
-    }
+/// Where the realized trace left the predicted language, as the executor found it while
+/// the run went (no third membership check here).
+fn divergence(r: &RunReport) -> Option<Divergence> {
+    let d = r.defect_detail.as_ref()?;
+    Some(Divergence {
+        matched: d.matched,
+        expected: d.expected.clone(),
+        got: d.event_label().map(str::to_string),
+    })
 }
 
 /// Run one job `repeat` times and report it.
@@ -341,7 +327,7 @@ pub fn run_job(job: &Job, repeat: usize, stop: Option<Arc<AtomicBool>>) -> Scena
         outcome: r.outcome.map(|o| o.as_str().to_string()),
         point: r.point.clone(),
         member: r.member,
-        divergence: divergence(&sc, r),
+        divergence: divergence(r),
         defect: r.defect.clone(),
         expected: r.expectation.as_ref().map(|e| e.expected.clone()),
         expected_ok: r.expectation.as_ref().map(|e| e.ok),
