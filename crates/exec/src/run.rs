@@ -140,7 +140,8 @@ pub fn run_with_sim(
 
 /// A run driven one control tick at a time: [`run_with_sim`] is `start`, `tick` until it
 /// returns the end, then `finish`. Benchmarks use it to measure ticks of a scenario mid-way
-/// ([`Run::sim_mut`] exposes the world, e.g. to step its physics alone from the same state).
+/// (with the `bench` feature, `Run::sim_mut` exposes the world and `Run::tick_with` times a
+/// tick's physics).
 pub struct Run<'s> {
     scenario: &'s Scenario,
     sim: Sim,
@@ -244,7 +245,7 @@ impl<'s> Run<'s> {
     }
 
     /// The simulated world, mutable: for benchmarks that step it outside the run.
-    #[doc(hidden)]
+    #[cfg(feature = "bench")]
     pub fn sim_mut(&mut self) -> &mut Sim {
         &mut self.sim
     }
@@ -272,12 +273,15 @@ impl<'s> Run<'s> {
     /// (unless the run has ended) commands, faults, one simulator step, monitors. Returns the
     /// end once the run has ended; further calls do nothing.
     pub fn tick(&mut self, recorder: &mut dyn Recorder) -> Option<&RunEnd> {
-        self.tick_with(recorder, &mut Sim::step)
+        if self.end.is_none() {
+            self.end = self.tick_inner(recorder, &mut Sim::step);
+        }
+        self.end.as_ref()
     }
 
     /// [`Run::tick`] with the simulator's step done by `step` (which must call
     /// [`Sim::step`], or its parts): for benchmarks that time the physics inside a tick.
-    #[doc(hidden)]
+    #[cfg(feature = "bench")]
     pub fn tick_with(
         &mut self,
         recorder: &mut dyn Recorder,

@@ -1,7 +1,8 @@
 //! Cost of one physics step of the bundled arm pressing its probe on the table, alone and with
 //! the simulator's servo update, kinematics (Jacobian, damped least squares) and F/T sensing.
 //!
-//! Run: `cargo bench -p taskgram-sim --bench step`
+//! Run: `cargo bench -p taskgram-sim --features bench --bench step` (the `bench` feature
+//! exposes `Sim::step_physics_only`).
 
 use std::path::Path;
 

@@ -6,6 +6,12 @@
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use rapier3d::math::{Pose, Rotation, Vector};
 
+/// `x` in the simulator's precision.
+#[allow(clippy::cast_possible_truncation)] // f32 is the simulator's precision, by design.
+pub(crate) fn f32_of(x: f64) -> f32 {
+    x as f32
+}
+
 pub(crate) fn vec_to_na(v: Vector) -> Vector3<f64> {
     Vector3::new(f64::from(v.x), f64::from(v.y), f64::from(v.z))
 }

@@ -141,3 +141,11 @@ pub enum SimError {
     #[error("the robot has no gripper (no prismatic joint beyond the F/T sensor)")]
     NoGripper,
 }
+
+/// A [`SimError::InvalidSpec`] about `field`.
+pub(crate) fn invalid(field: impl Into<String>, message: impl Into<String>) -> SimError {
+    SimError::InvalidSpec {
+        field: field.into(),
+        message: message.into(),
+    }
+}

@@ -1,9 +1,11 @@
 //! Collision geometry of every body, in a form a recorder or viewer can draw.
 
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
+use rapier3d::dynamics::RigidBodyHandle;
 use rapier3d::parry::shape::Shape;
 
 use crate::convert::{pose_to_na, vec_to_na};
+use crate::sim::Sim;
 
 /// Whether a body is part of the robot or a named object of the world.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -70,6 +72,50 @@ pub enum ShapeKind {
     },
     /// A shape this description does not cover (its name, for diagnostics).
     Other(String),
+}
+
+impl Sim {
+    /// Every robot link with a body and every object, with its collision shapes.
+    pub fn bodies(&self) -> Vec<BodyGeometry> {
+        let mut out = Vec::new();
+        let mut push = |name: &str, kind: BodyKind, body: RigidBodyHandle| {
+            let mut shapes = Vec::new();
+            if let Some(rb) = self.world.bodies.get(body) {
+                for co in rb.colliders() {
+                    if let Some(c) = self.world.colliders.get(*co) {
+                        let local = c.position_wrt_parent().copied().unwrap_or(*c.position());
+                        describe(c.shape(), pose_to_na(&local), &mut shapes);
+                    }
+                }
+            }
+            out.push(BodyGeometry {
+                name: name.to_string(),
+                kind,
+                shapes,
+            });
+        };
+        for (name, body) in &self.robot.link_bodies {
+            push(name, BodyKind::Link, *body);
+        }
+        for (name, entry) in &self.objects {
+            push(name, BodyKind::Object, entry.body);
+        }
+        out
+    }
+
+    /// The world pose of every body of [`Sim::bodies`], in the same order.
+    pub fn body_poses(&self) -> Vec<(String, Isometry3<f64>)> {
+        self.robot
+            .link_bodies
+            .iter()
+            .map(|(name, body)| (name.clone(), self.body_pose(*body)))
+            .chain(
+                self.objects
+                    .iter()
+                    .map(|(name, o)| (name.clone(), self.body_pose(o.body))),
+            )
+            .collect()
+    }
 }
 
 /// Rapier's cylinders and capsules stand along y; the public description puts them along z.

@@ -74,6 +74,21 @@
 //! - Friction: a contact uses the smaller coefficient of its two bodies; links and objects
 //!   default to [`DEFAULT_FRICTION`].
 //!
+//! # Code map
+//!
+//! `sim.rs` holds the [`Sim`] and its step; the rest of its methods live with their concern:
+//! `robot.rs` (the URDF as a multibody, joint state, tool pose, Jacobian; loading through
+//! `urdf.rs`), `control.rs` (servos, joint and tool-twist commands, the gripper), `world.rs`
+//! (objects, distance and path queries), `sensing.rs` (the F/T sensor and contact reports),
+//! `geometry.rs` (the shapes of every body for recorders). [`kinematics`] holds the pure
+//! functions they share.
+//!
+//! # Features
+//!
+//! - `bench`: [`Sim::step`] in its stages (`Sim::begin_step`, `Sim::step_physics_only`,
+//!   `Sim::finish_step`), for benchmarks that time rapier's step inside a real step
+//!   (`taskgram bench`, `cargo bench -p taskgram-sim --features bench --bench step`).
+//!
 //! # Determinism
 //!
 //! rapier runs single-threaded (no `parallel` feature), the step is fixed, sensor noise comes
@@ -81,24 +96,28 @@
 //! same spec and the same command sequence give bit-identical states on the same build and
 //! machine. (Across CPUs, rapier's `enhanced-determinism` feature would be needed.)
 
+mod control;
 mod convert;
 mod error;
 mod geometry;
 pub mod kinematics;
+mod robot;
 mod sensing;
 mod sim;
 mod spec;
 mod urdf;
+mod world;
 
+pub use control::{
+    CARTESIAN_GAIN_PER_S, LIMIT_MARGIN, MAX_CARTESIAN_ERROR, MAX_SERVO_LEAD, SERVO_DAMPING_RATIO,
+    SERVO_FREQUENCY_HZ,
+};
 pub use error::SimError;
 pub use geometry::{BodyGeometry, BodyKind, ShapeGeometry, ShapeKind};
 pub use nalgebra;
+pub use robot::{DEFAULT_MAX_VELOCITY, JOINT_ARMATURE};
 pub use sensing::{FingerContact, ToolContact, Wrench};
-pub use sim::{
-    CARTESIAN_GAIN_PER_S, DEFAULT_MAX_VELOCITY, DYNAMIC_CONTACT_FREQUENCY_HZ, JOINT_ARMATURE,
-    LIMIT_MARGIN, MAX_CARTESIAN_ERROR, MAX_SERVO_LEAD, SERVO_DAMPING_RATIO, SERVO_FREQUENCY_HZ,
-    Sim,
-};
+pub use sim::{DYNAMIC_CONTACT_FREQUENCY_HZ, Sim};
 pub use spec::{
     DEFAULT_FRICTION, DEFAULT_SOLVER_ITERATIONS, InitialJoints, ObjectSpec, RobotSpec, SensorSpec,
     ShapeSpec, UR5E_HOME_JOINTS, WorldSpec, bundled_robots_dir,

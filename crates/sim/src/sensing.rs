@@ -1,7 +1,14 @@
-//! What the wrist force/torque sensor reports, and the sensor's imperfections.
+//! What the wrist force/torque sensor and the fingers feel, read each step from the contact
+//! impulses rapier applied, and the sensor's imperfections (filter, noise, bias).
+
+use std::collections::{BTreeMap, HashSet};
 
 use nalgebra::{Isometry3, Vector3, Vector6};
+use rapier3d::geometry::ColliderHandle;
+use rapier3d::pipeline::PhysicsWorld;
 
+use crate::convert::vec_to_na;
+use crate::sim::Sim;
 use crate::spec::SensorSpec;
 
 /// A force/torque reading: what the environment exerts on the tool side of the sensor.
@@ -142,6 +149,188 @@ impl SplitMix64 {
         let (u1, u2) = (self.uniform(), self.uniform());
         (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
     }
+}
+
+/// What the sensors read after the last step, and the F/T sensor's state.
+#[derive(Debug, Clone)]
+pub(crate) struct Sensors {
+    pub(crate) model: SensorModel,
+    pub(crate) wrench: Wrench,
+    pub(crate) tool_contacts: Vec<ToolContact>,
+    pub(crate) finger_contacts: Vec<FingerContact>,
+}
+
+impl Sensors {
+    /// Nothing felt yet.
+    pub(crate) fn new(spec: &SensorSpec, dt_secs: f64) -> Sensors {
+        Sensors {
+            model: SensorModel::new(spec, dt_secs),
+            wrench: Wrench::default(),
+            tool_contacts: Vec::new(),
+            finger_contacts: Vec::new(),
+        }
+    }
+}
+
+impl Sim {
+    /// The wrist F/T reading after the last step (filtered, noisy and biased as configured).
+    pub fn wrench(&self) -> Wrench {
+        self.sensors.wrench
+    }
+
+    /// What touches the tool (the links beyond the sensor) after the last step, one entry per
+    /// object, sorted by name.
+    pub fn contacts(&self) -> Vec<ToolContact> {
+        self.sensors.tool_contacts.clone()
+    }
+
+    /// What touches each gripper finger after the last step (empty without a gripper).
+    pub fn finger_contacts(&self) -> Vec<FingerContact> {
+        self.sensors.finger_contacts.clone()
+    }
+
+    /// Replaces the sensor's constant offset `[fx, fy, fz, tx, ty, tz]` (sensor frame).
+    pub fn set_sensor_bias(&mut self, bias: [f64; 6]) {
+        self.sensors.model.bias = bias;
+    }
+
+    /// Reads contact impulses on the tool side of the sensor and updates wrench and contacts:
+    /// the part of a step after the physics. `applied_force_world_n` is the push
+    /// ([`Sim::apply_tool_force`]) rapier applied at the tool point during the step.
+    pub(crate) fn update_sensors(&mut self, applied_force_world_n: Vector3<f64>) {
+        let inv_dt = 1.0 / self.dt_secs;
+        let sensor_pose = self.sensor_pose();
+        let origin = sensor_pose.translation.vector;
+        let mut force = applied_force_world_n;
+        let mut torque =
+            (self.tool_pose().translation.vector - origin).cross(&applied_force_world_n);
+        // Keyed by borrowed names: no allocation per contact point in the 1 kHz loop.
+        let mut per_object: BTreeMap<&str, (f64, Vector3<f64>)> = BTreeMap::new();
+        for &tool in &self.robot.tool_colliders {
+            for_each_contact(
+                &self.world,
+                tool,
+                &self.robot.tool_collider_set,
+                |other, impulse_on_tool, normal_impulse, normal_into_tool, point| {
+                    let f = impulse_on_tool * inv_dt;
+                    force += f;
+                    torque += (point - origin).cross(&f);
+                    let name = self.collider_names.get(&other).map_or("?", String::as_str);
+                    let entry = per_object.entry(name).or_insert((0.0, Vector3::zeros()));
+                    entry.0 += normal_impulse * inv_dt;
+                    entry.1 += normal_into_tool * normal_impulse;
+                },
+            );
+        }
+        self.sensors.tool_contacts = per_object
+            .into_iter()
+            .filter(|(_, (f, _))| *f > 0.0)
+            .map(|(object, (normal_force_n, weighted))| ToolContact {
+                object: object.to_string(),
+                normal_force_n,
+                normal_world: weighted.try_normalize(1e-12).unwrap_or_else(Vector3::zeros),
+            })
+            .collect();
+
+        let to_sensor = sensor_pose.rotation.inverse();
+        let f_s = to_sensor * force;
+        let t_s = to_sensor * torque;
+        let measured = self
+            .sensors
+            .model
+            .measure(Vector6::new(f_s.x, f_s.y, f_s.z, t_s.x, t_s.y, t_s.z));
+        self.sensors.wrench = Wrench::from_sensor(
+            &sensor_pose,
+            measured.fixed_rows::<3>(0).into_owned(),
+            measured.fixed_rows::<3>(3).into_owned(),
+        );
+
+        let mut fingers = Vec::new();
+        for joint in self.robot.joints.iter().filter(|j| j.is_finger) {
+            let Some(rb) = self.world.bodies.get(joint.child_body) else {
+                continue;
+            };
+            let own: HashSet<ColliderHandle> = rb.colliders().iter().copied().collect();
+            let mut per_object: BTreeMap<&str, f64> = BTreeMap::new();
+            // The body's collider list, not the set: sums in a fixed order stay bit-identical.
+            for &c in rb.colliders() {
+                for_each_contact(&self.world, c, &own, |other, _, normal_impulse, _, _| {
+                    let name = self.collider_names.get(&other).map_or("?", String::as_str);
+                    *per_object.entry(name).or_insert(0.0) += normal_impulse * inv_dt;
+                });
+            }
+            fingers.extend(per_object.into_iter().filter(|(_, f)| *f > 0.0).map(
+                |(object, normal_force_n)| FingerContact {
+                    finger: joint.name.clone(),
+                    object: object.to_string(),
+                    normal_force_n,
+                },
+            ));
+        }
+        self.sensors.finger_contacts = fingers;
+    }
+}
+
+/// Calls `f(other_collider, impulse_on_ours, normal_impulse, normal_into_ours, point)` for every
+/// solver contact point between `ours` and a collider outside `exclude`, world frame.
+///
+/// Rapier applies `-normal × impulse` to the pair's first collider (its `force_dir1`) and the
+/// friction impulse in a tangent basis it derives from that direction alone; the basis is
+/// rebuilt here as the solver builds it, so the sum is the impulse the solver applied.
+fn for_each_contact(
+    world: &PhysicsWorld,
+    ours: ColliderHandle,
+    exclude: &HashSet<ColliderHandle>,
+    mut f: impl FnMut(ColliderHandle, Vector3<f64>, f64, Vector3<f64>, Vector3<f64>),
+) {
+    for pair in world.narrow_phase.contact_pairs_with(ours) {
+        let ours_is_first = pair.collider1 == ours;
+        let other = if ours_is_first {
+            pair.collider2
+        } else {
+            pair.collider1
+        };
+        if exclude.contains(&other) {
+            continue;
+        }
+        for manifold in pair.solver_manifolds() {
+            let normal = vec_to_na(manifold.data.normal);
+            let force_dir1 = -normal;
+            let [t1, t2] = friction_basis(&force_dir1);
+            for contact in &manifold.data.solver_contacts {
+                let index = contact.contact_indices()[0] as usize;
+                let Some(point) = manifold.points.get(index) else {
+                    continue;
+                };
+                let normal_impulse = f64::from(point.data.impulse);
+                let tangent = point.data.tangent_impulse;
+                let on_first = force_dir1 * normal_impulse
+                    + t1 * f64::from(tangent[0])
+                    + t2 * f64::from(tangent[1]);
+                let (on_ours, into_ours) = if ours_is_first {
+                    (on_first, force_dir1)
+                } else {
+                    (-on_first, normal)
+                };
+                let (p1, p2) = manifold
+                    .data
+                    .solver_contact_world_points(contact, &world.bodies);
+                let p = (vec_to_na(p1) + vec_to_na(p2)) / 2.0;
+                f(other, on_ours, normal_impulse, into_ours, p);
+            }
+        }
+    }
+}
+
+/// The friction basis of rapier 0.36's contact solver (`compute_tangent_contact_directions`):
+/// `t1` is the second vector of Pixar's branchless orthonormal basis of the force direction
+/// (rapier's `orthonormal_vector`), `t2 = d × t1`. A test checks friction opposes sliding.
+fn friction_basis(d: &Vector3<f64>) -> [Vector3<f64>; 2] {
+    let sign = 1f64.copysign(d.z);
+    let a = -1.0 / (sign + d.z);
+    let b = d.x * d.y * a;
+    let t1 = Vector3::new(b, sign + d.y * d.y * a, -d.y);
+    [t1, d.cross(&t1)]
 }
 
 #[cfg(test)]

@@ -1,0 +1,443 @@
+//! The robot model: the URDF as a rapier multibody, its movable joints and link frames, and
+//! what can be read of it (joint state, tool and sensor poses, the tool Jacobian).
+//!
+//! [`RobotModel::load`] turns the parsed URDF (`urdf.rs`) into bodies, colliders and one
+//! multibody with a fixed root, places it at the spec's base pose and sets its initial joints.
+//! Joint vectors everywhere follow [`Sim::joint_names`]: the URDF's revolute, continuous and
+//! prismatic joints in file order.
+
+use std::collections::{BTreeMap, HashMap, HashSet};
+use std::path::{Path, PathBuf};
+
+use nalgebra::{DMatrix, Isometry3, Vector3};
+use rapier3d::dynamics::{
+    CoefficientCombineRule, JointAxis, Multibody, MultibodyJointHandle, RigidBodyBuilder,
+    RigidBodyHandle,
+};
+use rapier3d::geometry::{ColliderBuilder, ColliderHandle};
+use rapier3d::na::DVector;
+use rapier3d::pipeline::PhysicsWorld;
+use rapier3d_urdf::urdf_rs::JointType;
+use rapier3d_urdf::{UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot};
+
+use crate::convert::{f32_of, iso_from_xyz_rpy, pose_from_na, pose_to_na, vec_from_na, vec_to_na};
+use crate::error::{SimError, invalid};
+use crate::sim::Sim;
+use crate::spec::{DEFAULT_FRICTION, InitialJoints, WorldSpec};
+use crate::urdf;
+
+/// Reflected rotor inertia added to every joint, kg·m² (or kg). Real geared joints have it, and
+/// it keeps the light wrist links from dominating the stiffness of the solve.
+pub const JOINT_ARMATURE: f64 = 0.05;
+/// Velocity limit used when the URDF gives none, rad/s or m/s.
+pub const DEFAULT_MAX_VELOCITY: f64 = 1.0;
+
+/// A movable joint of the robot (revolute, continuous or prismatic).
+#[derive(Debug, Clone)]
+pub(crate) struct ActuatedJoint {
+    pub(crate) name: String,
+    pub(crate) link_id: usize,
+    pub(crate) dof: usize,
+    pub(crate) prismatic: bool,
+    pub(crate) limits: Option<[f64; 2]>,
+    pub(crate) max_velocity: f64,
+    pub(crate) max_effort: f64,
+    pub(crate) child_body: RigidBodyHandle,
+    /// The joint frame in the child body's frame; its x axis is the joint axis.
+    pub(crate) frame_in_child: Isometry3<f64>,
+    pub(crate) on_tool_chain: bool,
+    pub(crate) is_finger: bool,
+    pub(crate) target_pos: f64,
+    pub(crate) target_vel: f64,
+}
+
+impl ActuatedJoint {
+    pub(crate) fn axis(&self) -> JointAxis {
+        if self.prismatic {
+            JointAxis::LinX
+        } else {
+            JointAxis::AngX
+        }
+    }
+
+    pub(crate) fn coord_index(&self) -> usize {
+        if self.prismatic { 0 } else { 3 }
+    }
+}
+
+/// Where a URDF link's frame is: a rapier body and the link's pose in that body's frame.
+#[derive(Debug, Clone)]
+pub(crate) struct LinkFrame {
+    pub(crate) body: RigidBodyHandle,
+    pub(crate) body_from_link: Isometry3<f64>,
+}
+
+/// The robot as the simulator holds it.
+#[derive(Debug)]
+pub(crate) struct RobotModel {
+    pub(crate) urdf_path: PathBuf,
+    pub(crate) joint_handle: MultibodyJointHandle,
+    pub(crate) joints: Vec<ActuatedJoint>,
+    /// Every link with a rapier body, by URDF name, in URDF order.
+    pub(crate) link_bodies: Vec<(String, RigidBodyHandle)>,
+    pub(crate) tool: LinkFrame,
+    pub(crate) sensor: LinkFrame,
+    /// Colliders on the tool side of the sensor, in a fixed order.
+    pub(crate) tool_colliders: Vec<ColliderHandle>,
+    pub(crate) tool_collider_set: HashSet<ColliderHandle>,
+    pub(crate) robot_bodies: Vec<RigidBodyHandle>,
+}
+
+impl RobotModel {
+    /// Loads the URDF into `world` as a multibody and gathers everything the Sim needs about
+    /// it; names every collider in `collider_names` after its link.
+    pub(crate) fn load(
+        world: &mut PhysicsWorld,
+        spec: &WorldSpec,
+        base_dir: &Path,
+        collider_names: &mut HashMap<ColliderHandle, String>,
+    ) -> Result<RobotModel, SimError> {
+        let rs = &spec.robot;
+        let resolved = urdf::load(&rs.urdf, base_dir, &rs.package_paths)?;
+        let path = resolved.path.clone();
+        let robot = &resolved.robot;
+        for (name, role) in [(&rs.tool_link, "tool"), (&rs.sensor_link, "sensor")] {
+            if !robot.links.iter().any(|l| &l.name == name) {
+                return Err(SimError::UnknownLink {
+                    path: path.clone(),
+                    link_name: name.clone(),
+                    role,
+                });
+            }
+        }
+        let tool_chain = urdf::chain_to(robot, &rs.tool_link);
+        if !tool_chain.contains(&rs.sensor_link) {
+            return Err(SimError::SensorNotOnToolChain {
+                path,
+                sensor_link: rs.sensor_link.clone(),
+                tool_link: rs.tool_link.clone(),
+            });
+        }
+        let beyond_sensor = urdf::subtree(robot, &rs.sensor_link);
+        let zero_frames = urdf::zero_config_frames(robot);
+        let clusters = urdf::fixed_clusters(robot);
+
+        let base_pose = iso_from_xyz_rpy(rs.base_position, rs.base_rpy);
+        let options = UrdfLoaderOptions {
+            make_roots_fixed: true,
+            mesh_converter: Some(urdf::MESH_CONVERTER),
+            shift: pose_from_na(&base_pose),
+            collider_blueprint: ColliderBuilder::default()
+                .density(0.0)
+                .friction(f32_of(DEFAULT_FRICTION))
+                .friction_combine_rule(CoefficientCombineRule::Min),
+            rigid_body_blueprint: RigidBodyBuilder::dynamic().can_sleep(false),
+            ..UrdfLoaderOptions::default()
+        };
+        // Mesh filenames are absolute after resolution, so the mesh directory is irrelevant.
+        let urdf_robot = UrdfRobot::from_robot(robot, options, Path::new(""));
+        let link_names: Vec<String> = urdf_robot
+            .links
+            .iter()
+            .map(|l| robot.links[l.urdf_link_index].name.clone())
+            .collect();
+        let joint_sources: Vec<usize> = urdf_robot
+            .joints
+            .iter()
+            .map(|j| j.source_urdf_joint_index())
+            .collect();
+        let handles = urdf_robot.insert_using_multibody_joints(
+            &mut world.bodies,
+            &mut world.colliders,
+            &mut world.multibody_joints,
+            UrdfMultibodyOptions::empty(),
+        );
+
+        let body_of: BTreeMap<&str, RigidBodyHandle> = link_names
+            .iter()
+            .map(String::as_str)
+            .zip(handles.links.iter().map(|l| l.body))
+            .collect();
+        let frame_of = |link: &str| -> Option<LinkFrame> {
+            if let Some(body) = body_of.get(link) {
+                return Some(LinkFrame {
+                    body: *body,
+                    body_from_link: Isometry3::identity(),
+                });
+            }
+            // A frame-only link merged away: place it relative to a body welded to it.
+            let cluster = clusters.get(link)?;
+            let (anchor, body) = body_of
+                .iter()
+                .find(|(name, _)| clusters.get(**name) == Some(cluster))?;
+            let body_from_link = zero_frames.get(*anchor)?.inverse() * zero_frames.get(link)?;
+            Some(LinkFrame {
+                body: *body,
+                body_from_link,
+            })
+        };
+        let missing = |link: &str, role: &'static str| SimError::UnknownLink {
+            path: path.clone(),
+            link_name: format!("{link} (frame-only link with no body to attach to)"),
+            role,
+        };
+        let tool = frame_of(&rs.tool_link).ok_or_else(|| missing(&rs.tool_link, "tool"))?;
+        let sensor = frame_of(&rs.sensor_link).ok_or_else(|| missing(&rs.sensor_link, "sensor"))?;
+
+        let mut tool_colliders = Vec::new();
+        for (name, link) in link_names.iter().zip(&handles.links) {
+            for co in &link.colliders {
+                collider_names.insert(co.handle, name.clone());
+                if beyond_sensor.contains(name) {
+                    tool_colliders.push(co.handle);
+                }
+            }
+        }
+
+        let mut joint_handle = None;
+        let mut joints = Vec::new();
+        for (urdf_index, joint) in robot.joints.iter().enumerate() {
+            let prismatic = match joint.joint_type {
+                JointType::Revolute | JointType::Continuous => false,
+                JointType::Prismatic => true,
+                _ => continue,
+            };
+            let Some(k) = joint_sources.iter().position(|s| *s == urdf_index) else {
+                continue;
+            };
+            let Some(handle) = handles.joints[k].joint else {
+                continue;
+            };
+            let Some((mb, link_id)) = world.multibody_joints.get(handle) else {
+                continue;
+            };
+            let Some(link) = mb.link(link_id) else {
+                continue;
+            };
+            joint_handle.get_or_insert(handle);
+            let limit = &joint.limit;
+            let limits = (joint.joint_type != JointType::Continuous && limit.upper > limit.lower)
+                .then_some([limit.lower, limit.upper]);
+            joints.push(ActuatedJoint {
+                name: joint.name.clone(),
+                link_id,
+                dof: link.assembly_id(),
+                prismatic,
+                limits,
+                max_velocity: if limit.velocity > 0.0 {
+                    limit.velocity
+                } else {
+                    DEFAULT_MAX_VELOCITY
+                },
+                max_effort: if limit.effort > 0.0 {
+                    limit.effort
+                } else {
+                    f64::from(f32::MAX)
+                },
+                child_body: handles.joints[k].link2,
+                frame_in_child: pose_to_na(&link.joint.data.local_frame2),
+                on_tool_chain: tool_chain.contains(&joint.child.link),
+                is_finger: prismatic && beyond_sensor.contains(&joint.child.link),
+                target_pos: 0.0,
+                target_vel: 0.0,
+            });
+        }
+        let joint_handle =
+            joint_handle.ok_or_else(|| invalid("robot.urdf", "the robot has no movable joint"))?;
+
+        let initial = initial_positions(&rs.initial_joints, &joints, &path)?;
+        set_initial_configuration(world, joint_handle, &mut joints, &initial)?;
+
+        let robot_bodies: Vec<RigidBodyHandle> = handles.links.iter().map(|l| l.body).collect();
+        Ok(RobotModel {
+            urdf_path: path,
+            joint_handle,
+            joints,
+            link_bodies: link_names
+                .into_iter()
+                .zip(handles.links.iter().map(|l| l.body))
+                .collect(),
+            tool,
+            sensor,
+            tool_collider_set: tool_colliders.iter().copied().collect(),
+            tool_colliders,
+            robot_bodies,
+        })
+    }
+}
+
+/// The initial joint positions the spec asks for, in `joints` order (zero where not named).
+fn initial_positions(
+    initial: &InitialJoints,
+    joints: &[ActuatedJoint],
+    path: &Path,
+) -> Result<Vec<f64>, SimError> {
+    let q = match initial {
+        InitialJoints::Ordered(v) if v.is_empty() => vec![0.0; joints.len()],
+        InitialJoints::Ordered(v) if v.len() == joints.len() => v.clone(),
+        InitialJoints::Ordered(v) => {
+            return Err(SimError::JointCount {
+                what: "robot.initial_joints",
+                expected: joints.len(),
+                given: v.len(),
+            });
+        }
+        InitialJoints::Named(map) => {
+            let mut q = vec![0.0; joints.len()];
+            for (name, value) in map {
+                let i = joints.iter().position(|j| &j.name == name).ok_or_else(|| {
+                    SimError::UnknownJoint {
+                        path: path.to_path_buf(),
+                        joint_name: name.clone(),
+                    }
+                })?;
+                q[i] = *value;
+            }
+            q
+        }
+    };
+    Ok(q)
+}
+
+/// Numbers the joints' DOFs of the (now fixed-root) multibody, gives every joint its armature
+/// and moves the arm to `initial`, servo targets included.
+fn set_initial_configuration(
+    world: &mut PhysicsWorld,
+    joint_handle: MultibodyJointHandle,
+    joints: &mut [ActuatedJoint],
+    initial: &[f64],
+) -> Result<(), SimError> {
+    let Some((mb, _)) = world.multibody_joints.get_mut(joint_handle) else {
+        return Err(invalid(
+            "robot.urdf",
+            "the robot's joints did not form a multibody",
+        ));
+    };
+    // The root was inserted as a free body and is fixed now: this drops its six free DOFs and
+    // renumbers the joints' DOFs, so read them only afterwards.
+    mb.forward_kinematics(&world.bodies, true);
+    for joint in joints.iter_mut() {
+        joint.dof = mb
+            .link(joint.link_id)
+            .map_or(joint.dof, |l| l.assembly_id());
+    }
+    let mut displacement = DVector::zeros(mb.ndofs());
+    for (joint, q) in joints.iter_mut().zip(initial) {
+        displacement[joint.dof] = f32_of(*q);
+        joint.target_pos = *q;
+    }
+    for j in joints.iter() {
+        mb.armature_mut()[j.dof] = f32_of(JOINT_ARMATURE);
+    }
+    mb.apply_displacements(displacement.as_slice());
+    mb.forward_kinematics(&world.bodies, true);
+    mb.update_rigid_bodies(&mut world.bodies, true);
+    Ok(())
+}
+
+impl Sim {
+    /// World pose of the tool frame (`world_from_tool`).
+    pub fn tool_pose(&self) -> Isometry3<f64> {
+        self.link_pose(&self.robot.tool)
+    }
+
+    /// World pose of the F/T sensor frame.
+    pub fn sensor_pose(&self) -> Isometry3<f64> {
+        self.link_pose(&self.robot.sensor)
+    }
+
+    /// The tool point's linear velocity and the tool's angular velocity, world frame.
+    pub fn tool_twist(&self) -> (Vector3<f64>, Vector3<f64>) {
+        let point = self.tool_pose().translation.vector;
+        self.world.bodies.get(self.robot.tool.body).map_or(
+            (Vector3::zeros(), Vector3::zeros()),
+            |rb| {
+                (
+                    vec_to_na(rb.velocity_at_point(vec_from_na(&point))),
+                    vec_to_na(rb.angvel()),
+                )
+            },
+        )
+    }
+
+    /// The distance between the fingers (sum of the finger joint positions), if there is a gripper.
+    pub fn gripper_width(&self) -> Option<f64> {
+        let q = self.joint_positions();
+        let fingers: Vec<f64> = self
+            .robot
+            .joints
+            .iter()
+            .zip(&q)
+            .filter(|(j, _)| j.is_finger)
+            .map(|(_, q)| *q)
+            .collect();
+        (!fingers.is_empty()).then(|| fingers.iter().sum())
+    }
+
+    /// Names of the movable joints, in URDF order: the order of every joint vector here.
+    pub fn joint_names(&self) -> Vec<String> {
+        self.robot.joints.iter().map(|j| j.name.clone()).collect()
+    }
+
+    /// Joint positions, rad or m.
+    pub fn joint_positions(&self) -> Vec<f64> {
+        let mb = self.multibody();
+        self.robot
+            .joints
+            .iter()
+            .map(|j| {
+                mb.link(j.link_id)
+                    .map_or(0.0, |l| f64::from(l.joint.coords()[j.coord_index()]))
+            })
+            .collect()
+    }
+
+    /// Joint velocities, rad/s or m/s.
+    pub fn joint_velocities(&self) -> Vec<f64> {
+        let v = self.multibody().generalized_velocity();
+        self.robot
+            .joints
+            .iter()
+            .map(|j| f64::from(v[j.dof]))
+            .collect()
+    }
+
+    /// Position limits per joint (`None` for continuous joints).
+    pub fn joint_limits(&self) -> Vec<Option<[f64; 2]>> {
+        self.robot.joints.iter().map(|j| j.limits).collect()
+    }
+
+    /// The 6 × n geometric Jacobian of the tool point in the world frame (linear rows first);
+    /// columns follow [`Sim::joint_names`], zero for joints not between base and tool.
+    pub fn tool_jacobian(&self) -> DMatrix<f64> {
+        let point = self.tool_pose().translation.vector;
+        let mut jacobian = DMatrix::zeros(6, self.robot.joints.len());
+        for (c, joint) in self.robot.joints.iter().enumerate() {
+            if !joint.on_tool_chain {
+                continue;
+            }
+            let frame = self.body_pose(joint.child_body) * joint.frame_in_child;
+            let axis = frame.rotation * Vector3::x();
+            let (linear, angular) = if joint.prismatic {
+                (axis, Vector3::zeros())
+            } else {
+                (axis.cross(&(point - frame.translation.vector)), axis)
+            };
+            jacobian.fixed_view_mut::<3, 1>(0, c).copy_from(&linear);
+            jacobian.fixed_view_mut::<3, 1>(3, c).copy_from(&angular);
+        }
+        jacobian
+    }
+
+    pub(crate) fn multibody(&self) -> &Multibody {
+        self.world
+            .multibody_joints
+            .get(self.robot.joint_handle)
+            .map(|(mb, _)| mb)
+            .expect("the robot's multibody lives as long as the Sim")
+    }
+
+    pub(crate) fn link_pose(&self, frame: &LinkFrame) -> Isometry3<f64> {
+        self.body_pose(frame.body) * frame.body_from_link
+    }
+}

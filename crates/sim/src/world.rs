@@ -1,0 +1,263 @@
+//! The world's named objects: adding, removing and moving them, and the geometry queries
+//! the executor's predicates ask about them (distance from the tool, a clear path to it).
+//!
+//! An object is one rapier body with one collider, fixed or movable ([`ObjectSpec::movable`]),
+//! named in the Sim's collider names so contacts with it are reported by name. After every
+//! edit the query structures are refreshed at once, so a query right after an edit sees it.
+
+use nalgebra::{Isometry3, Vector3};
+use rapier3d::dynamics::{CoefficientCombineRule, RigidBodyBuilder, RigidBodyHandle};
+use rapier3d::geometry::{ColliderBuilder, ColliderHandle, SharedShape};
+use rapier3d::parry::query::{self, ShapeCastOptions};
+
+use crate::convert::{f32_of, iso_from_xyz_rpy, pose_from_na, vec_from_na, vec_to_na};
+use crate::error::{SimError, invalid};
+use crate::sim::Sim;
+use crate::spec::{DEFAULT_FRICTION, ObjectSpec, ShapeSpec};
+
+/// A named object of the world: its spec as added, its body and its one collider.
+#[derive(Debug)]
+pub(crate) struct ObjectEntry {
+    pub(crate) spec: ObjectSpec,
+    pub(crate) body: RigidBodyHandle,
+    pub(crate) collider: ColliderHandle,
+}
+
+impl Sim {
+    /// Whether an object of that name is in the world.
+    pub fn has_object(&self, name: &str) -> bool {
+        self.objects.contains_key(name)
+    }
+
+    /// Names of the objects, sorted.
+    pub fn object_names(&self) -> Vec<String> {
+        self.objects.keys().cloned().collect()
+    }
+
+    /// The spec an object was added with (its position is where it was added, not where it is).
+    pub fn object_spec(&self, name: &str) -> Option<&ObjectSpec> {
+        self.objects.get(name).map(|o| &o.spec)
+    }
+
+    /// World pose of an object's centre.
+    pub fn object_pose(&self, name: &str) -> Option<Isometry3<f64>> {
+        self.objects.get(name).map(|o| self.body_pose(o.body))
+    }
+
+    /// Adds an object; its name must be new.
+    pub fn add_object(&mut self, spec: &ObjectSpec) -> Result<(), SimError> {
+        if self.objects.contains_key(&spec.name) {
+            return Err(SimError::DuplicateObject {
+                object: spec.name.clone(),
+            });
+        }
+        let field = |f: &str| format!("objects[{}].{f}", spec.name);
+        let positive = |x: f64| x > 0.0 && x.is_finite();
+        let shape = match spec.shape {
+            ShapeSpec::Box { size } if size.iter().all(|s| positive(*s)) => SharedShape::cuboid(
+                f32_of(size[0] / 2.0),
+                f32_of(size[1] / 2.0),
+                f32_of(size[2] / 2.0),
+            ),
+            ShapeSpec::Cylinder { radius, height } if positive(radius) && positive(height) => {
+                SharedShape::cylinder(f32_of(height / 2.0), f32_of(radius))
+            }
+            ShapeSpec::Sphere { radius } if positive(radius) => SharedShape::ball(f32_of(radius)),
+            _ => return Err(invalid(field("shape"), "dimensions must be positive")),
+        };
+        let friction = spec.friction.unwrap_or(DEFAULT_FRICTION);
+        if friction.is_nan() || friction < 0.0 {
+            return Err(invalid(field("friction"), "must be ≥ 0"));
+        }
+        let pose = pose_from_na(&iso_from_xyz_rpy(spec.position, spec.rpy));
+        let builder = if spec.movable {
+            RigidBodyBuilder::dynamic().can_sleep(false)
+        } else {
+            RigidBodyBuilder::fixed()
+        };
+        let body = self.world.bodies.insert(builder.pose(pose));
+        let mut collider = ColliderBuilder::new(shape)
+            .friction(f32_of(friction))
+            .friction_combine_rule(CoefficientCombineRule::Min);
+        if matches!(spec.shape, ShapeSpec::Cylinder { .. }) {
+            // Rapier's cylinder axis is y; the spec's is the object's z.
+            collider = collider.rotation(rapier3d::math::Vector::X * std::f32::consts::FRAC_PI_2);
+        }
+        match spec.mass_kg {
+            Some(m) if positive(m) => collider = collider.mass(f32_of(m)),
+            Some(_) => return Err(invalid(field("mass_kg"), "must be positive")),
+            None => collider = collider.density(1000.0),
+        }
+        let collider =
+            self.world
+                .colliders
+                .insert_with_parent(collider, body, &mut self.world.bodies);
+        self.collider_names.insert(collider, spec.name.clone());
+        self.objects.insert(
+            spec.name.clone(),
+            ObjectEntry {
+                spec: spec.clone(),
+                body,
+                collider,
+            },
+        );
+        self.refresh_queries();
+        Ok(())
+    }
+
+    /// Removes an object from the world.
+    pub fn remove_object(&mut self, name: &str) -> Result<(), SimError> {
+        let entry = self
+            .objects
+            .remove(name)
+            .ok_or_else(|| SimError::UnknownObject {
+                object: name.into(),
+            })?;
+        self.collider_names.remove(&entry.collider);
+        self.world.remove_body_with_colliders(entry.body, true);
+        self.refresh_queries();
+        Ok(())
+    }
+
+    /// Teleports an object (and stops it, if movable).
+    pub fn move_object(
+        &mut self,
+        name: &str,
+        position: [f64; 3],
+        rpy: [f64; 3],
+    ) -> Result<(), SimError> {
+        let entry = self
+            .objects
+            .get(name)
+            .ok_or_else(|| SimError::UnknownObject {
+                object: name.into(),
+            })?;
+        if let Some(rb) = self.world.bodies.get_mut(entry.body) {
+            rb.set_position(pose_from_na(&iso_from_xyz_rpy(position, rpy)), true);
+            rb.set_linvel(rapier3d::math::Vector::ZERO, true);
+            rb.set_angvel(rapier3d::math::Vector::ZERO, true);
+        }
+        self.refresh_queries();
+        Ok(())
+    }
+
+    // ----- geometry queries -----
+
+    /// Smallest distance between the tool (every collider beyond the sensor) and an object, m;
+    /// 0 when touching or overlapping.
+    pub fn distance_to(&self, object: &str) -> Result<f64, SimError> {
+        let target = self.object_collider(object)?;
+        Ok(self
+            .tool_distances(target)
+            .into_iter()
+            .map(|(_, d)| d)
+            .fold(f64::INFINITY, f64::min))
+    }
+
+    /// Whether the tool can translate straight towards `object` without touching anything else
+    /// first: the tool's colliders are swept along the line from the tool's nearest point to the
+    /// object's nearest point, and any other object hit before the target blocks the path.
+    /// Robot links are not obstacles (the arm is assumed to follow the tool).
+    pub fn path_clear(&self, object: &str) -> Result<bool, SimError> {
+        let target = self.object_collider(object)?;
+        let Some(target_co) = self.world.colliders.get(target) else {
+            return Err(SimError::UnknownObject {
+                object: object.into(),
+            });
+        };
+        // The direction of travel: between the closest points of the nearest tool collider.
+        let mut best: Option<(f64, Vector3<f64>)> = None;
+        for &tool in &self.robot.tool_colliders {
+            let Some(co) = self.world.colliders.get(tool) else {
+                continue;
+            };
+            if let Ok(query::ClosestPoints::WithinMargin(p1, p2)) = query::closest_points(
+                co.position(),
+                co.shape(),
+                target_co.position(),
+                target_co.shape(),
+                f32::MAX,
+            ) {
+                let delta = vec_to_na(p2) - vec_to_na(p1);
+                if best.is_none_or(|(d, _)| delta.norm() < d) {
+                    best = Some((delta.norm(), delta));
+                }
+            } else {
+                // Already touching (or overlapping) the target: nothing can be in between.
+                return Ok(true);
+            }
+        }
+        let Some((distance, delta)) = best else {
+            return Ok(true);
+        };
+        if distance < 1e-9 {
+            return Ok(true);
+        }
+        let velocity = vec_from_na(&(delta / distance));
+        let options = ShapeCastOptions {
+            max_time_of_impact: f32_of(distance),
+            target_distance: 0.0,
+            // A tool resting on the table may still slide along it towards the target.
+            stop_at_penetration: false,
+            compute_impact_geometry_on_penetration: false,
+        };
+        for &tool in &self.robot.tool_colliders {
+            let Some(co) = self.world.colliders.get(tool) else {
+                continue;
+            };
+            for entry in self.objects.values() {
+                if entry.collider == target {
+                    continue;
+                }
+                let Some(other) = self.world.colliders.get(entry.collider) else {
+                    continue;
+                };
+                let hit = query::cast_shapes(
+                    co.position(),
+                    velocity,
+                    co.shape(),
+                    other.position(),
+                    rapier3d::math::Vector::ZERO,
+                    other.shape(),
+                    options,
+                );
+                if let Ok(Some(hit)) = hit
+                    && f64::from(hit.time_of_impact) < distance
+                {
+                    return Ok(false);
+                }
+            }
+        }
+        Ok(true)
+    }
+
+    fn object_collider(&self, object: &str) -> Result<ColliderHandle, SimError> {
+        self.objects
+            .get(object)
+            .map(|o| o.collider)
+            .ok_or_else(|| SimError::UnknownObject {
+                object: object.into(),
+            })
+    }
+
+    fn tool_distances(&self, target: ColliderHandle) -> Vec<(ColliderHandle, f64)> {
+        let Some(target_co) = self.world.colliders.get(target) else {
+            return Vec::new();
+        };
+        self.robot
+            .tool_colliders
+            .iter()
+            .filter_map(|&h| {
+                let co = self.world.colliders.get(h)?;
+                let d = query::distance(
+                    co.position(),
+                    co.shape(),
+                    target_co.position(),
+                    target_co.shape(),
+                )
+                .ok()?;
+                Some((h, f64::from(d.distance)))
+            })
+            .collect()
+    }
+}
