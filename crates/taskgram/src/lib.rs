@@ -1,7 +1,8 @@
 //! The `taskgram` command line: each subcommand is a function here that
 //! takes a validated configuration and writes its report; `main.rs` only
-//! parses arguments.
+//! parses arguments. `bench` is the measurement suite behind `taskgram bench`.
 
+pub mod bench;
 pub mod commands;
 pub mod input;
 pub mod suite;

@@ -4,7 +4,8 @@ use clap::{Parser, Subcommand};
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use taskgram::commands::{analyse, bench, check, run as run_cmd, test, trace as trace_cmd, traces};
+use taskgram::bench;
+use taskgram::commands::{analyse, check, run as run_cmd, test, trace as trace_cmd, traces};
 use taskgram::{Format, InputError, exit, load_program};
 
 #[derive(Parser, Debug)]

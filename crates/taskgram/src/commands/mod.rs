@@ -1,7 +1,6 @@
 //! One module per subcommand.
 
 pub mod analyse;
-pub mod bench;
 pub mod check;
 pub mod run;
 pub mod test;
