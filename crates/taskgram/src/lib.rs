@@ -1,7 +1,9 @@
 //! The `taskgram` command line: each subcommand is a function here that
 //! takes a validated configuration and writes its report; `main.rs` only
-//! parses arguments. The regression-suite engine is `taskgram-suite`.
+//! parses arguments. The regression-suite engine is `taskgram-suite`;
+//! `bench` is the measurement suite behind `taskgram bench`.
 
+pub mod bench;
 pub mod commands;
 pub mod input;
 
