@@ -1,6 +1,7 @@
 //! The MCAP sink: a chunked, zstd-compressed file with summary and indexes.
 //!
-//! Channels (all protobuf; schemas are in the file):
+//! Channels (all protobuf; schemas are in the file; taskgram's own are the
+//! messages of `proto/taskgram/record.proto`, see [`crate::proto`]):
 //!
 //! | topic | schema | when |
 //! | --- | --- | --- |
@@ -32,6 +33,7 @@ use std::path::{Path, PathBuf};
 
 use foxglove::Encode;
 use foxglove::messages as fg;
+use prost::Name;
 
 use crate::proto;
 use crate::{
@@ -411,13 +413,13 @@ impl Recorder for McapRecorder {
         };
         let writer = self.writer()?;
 
+        // Every message of record.proto gets a schema record holding the whole file.
         let mut schema_ids = HashMap::new();
-        let own_schema = proto::schema_data();
-        for (message, _) in proto::MESSAGES {
+        for message in proto::message_names() {
             let id = writer
-                .add_schema(&proto::full_name(message), "protobuf", &own_schema)
+                .add_schema(&message, "protobuf", proto::FILE_DESCRIPTOR_SET)
                 .map_err(mcap_err)?;
-            schema_ids.insert(*message, id);
+            schema_ids.insert(message, id);
         }
         let mut foxglove_channel = |topic: &str, schema: Option<foxglove::Schema>| {
             let schema = schema.expect("foxglove's well-known messages have schemas");
@@ -435,10 +437,12 @@ impl Recorder for McapRecorder {
             scene,
             tf,
             log,
-            events: own_channel(TOPIC_EVENTS, "TraceEvent").map_err(mcap_err)?,
-            wrench: own_channel(TOPIC_WRENCH, "Wrench").map_err(mcap_err)?,
-            joint_states: own_channel(TOPIC_JOINT_STATES, "JointStates").map_err(mcap_err)?,
-            active_tasks: own_channel(TOPIC_ACTIVE_TASKS, "ActiveTasks").map_err(mcap_err)?,
+            events: own_channel(TOPIC_EVENTS, &proto::TraceEvent::full_name()).map_err(mcap_err)?,
+            wrench: own_channel(TOPIC_WRENCH, &proto::Wrench::full_name()).map_err(mcap_err)?,
+            joint_states: own_channel(TOPIC_JOINT_STATES, &proto::JointStates::full_name())
+                .map_err(mcap_err)?,
+            active_tasks: own_channel(TOPIC_ACTIVE_TASKS, &proto::ActiveTasks::full_name())
+                .map_err(mcap_err)?,
         };
 
         // Attachments and metadata go outside chunks, before any message,
@@ -477,8 +481,8 @@ impl Recorder for McapRecorder {
         let scene = fixed.scene;
         self.state = Some(Begun {
             fixed,
-            servo_command_schema: schema_ids["ServoCommand"],
-            predicate_value_schema: schema_ids["PredicateValue"],
+            servo_command_schema: schema_ids[&proto::ServoCommand::full_name()],
+            predicate_value_schema: schema_ids[&proto::PredicateValue::full_name()],
             commands: HashMap::new(),
             predicates: HashMap::new(),
             transforms: fg::FrameTransforms { transforms },
