@@ -6,6 +6,7 @@
 //! turns source text into a program or a list of diagnostics.
 
 pub mod ast;
+pub mod codes;
 pub mod diagnostic;
 pub mod lexer;
 pub mod parser;

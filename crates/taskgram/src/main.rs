@@ -4,7 +4,9 @@ use clap::{Parser, Subcommand};
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use taskgram::commands::{analyse, bench, check, run as run_cmd, test, trace as trace_cmd, traces};
+use taskgram::commands::{
+    analyse, bench, check, explain, run as run_cmd, test, trace as trace_cmd, traces,
+};
 use taskgram::{Format, InputError, exit, load_program};
 
 #[derive(Parser, Debug)]
@@ -135,6 +137,17 @@ Exit status: 0 when the trace is a member, matches the expectation and every rec
         file: PathBuf,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
+    },
+    /// What a diagnostic code means, with a minimal example and the fix (as
+    /// `rustc --explain`); without a code, every code with its title.
+    #[command(
+        after_help = "Examples:\n  taskgram explain E0350\n  taskgram explain\n\n\
+Every code is explained in docs/errors.md.\n\n\
+Exit status: 0; 2 for a code taskgram does not have (with the closest codes)."
+    )]
+    Explain {
+        /// The code as diagnostics print it, `error[E0350]`: E0350 (or e0350, 0350).
+        code: Option<String>,
     },
     /// Run a suite of scenarios in parallel (sweeps expanded): each run's
     /// trace, membership, expectation and outcome point, and the trace
@@ -356,6 +369,10 @@ fn run(command: Command, color: bool) -> Result<i32, InputError> {
             let loaded = load_program(&file, color)?;
             let _ = write!(err, "{}", loaded.warnings(color));
             analyse::run(&loaded, format, &mut out).map_err(io)?;
+            exit::OK
+        }
+        Command::Explain { code } => {
+            explain::run(code.as_deref(), &mut out)?;
             exit::OK
         }
         Command::Test(args) => test::main(&args, &mut out)?,

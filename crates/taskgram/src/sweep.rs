@@ -85,7 +85,7 @@ pub fn parse(text: &str, table: &Table) -> Result<Option<Sweep>, Vec<Diagnostic>
     };
     let Value::Table(sweep) = sweep else {
         return Err(vec![Diagnostic::error(
-            "E0420",
+            "E0430",
             place(&[]),
             "`sweep` must be a table of parameters: `\"path.into.scenario\" = { values = [...] }`",
         )]);
@@ -106,7 +106,7 @@ pub fn parse(text: &str, table: &Table) -> Result<Option<Sweep>, Vec<Diagnostic>
         let values = match values_of(spec) {
             Ok(v) => v,
             Err(msg) => {
-                diags.push(Diagnostic::error("E0421", span, format!("`{key}`: {msg}")));
+                diags.push(Diagnostic::error("E0431", span, format!("`{key}`: {msg}")));
                 continue;
             }
         };
@@ -116,7 +116,7 @@ pub fn parse(text: &str, table: &Table) -> Result<Option<Sweep>, Vec<Diagnostic>
                 || key.starts_with(&format!("{}.", p.key))
         }) {
             diags.push(Diagnostic::error(
-                "E0422",
+                "E0432",
                 span,
                 format!(
                     "`{key}` overlaps `{}`: a sweep may set each value only once",
@@ -128,14 +128,14 @@ pub fn parse(text: &str, table: &Table) -> Result<Option<Sweep>, Vec<Diagnostic>
         let mut probe = table.clone();
         probe.remove("sweep");
         if let Err(msg) = set(&mut probe, &key, values[0].clone()) {
-            diags.push(Diagnostic::error("E0423", span, msg));
+            diags.push(Diagnostic::error("E0433", span, msg));
             continue;
         }
         params.push(Param { key, values });
     }
     if params.is_empty() && diags.is_empty() {
         diags.push(Diagnostic::error(
-            "E0420",
+            "E0430",
             place(&[]),
             "`sweep` names no parameter",
         ));
@@ -145,7 +145,7 @@ pub fn parse(text: &str, table: &Table) -> Result<Option<Sweep>, Vec<Diagnostic>
         .try_fold(1usize, |n, p| n.checked_mul(p.values.len()));
     if runs.is_none_or(|n| n > MAX_RUNS_PER_FILE) {
         diags.push(Diagnostic::error(
-            "E0424",
+            "E0434",
             place(&[]),
             format!("the sweep expands to more than {MAX_RUNS_PER_FILE} runs"),
         ));

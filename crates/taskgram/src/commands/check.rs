@@ -2,7 +2,7 @@
 
 use crate::Format;
 use crate::input::Loaded;
-use serde_json::json;
+use serde::Serialize;
 use std::io::{self, Write};
 use taskgram_traces::{Membership, OutcomePoint, check};
 
@@ -40,6 +40,30 @@ pub fn parse_trace_text(text: &str) -> Result<Vec<String>, String> {
     }
 }
 
+/// `taskgram check --format json` of a member (`docs/schemas/check.schema.json`).
+#[derive(Debug, Clone, Serialize)]
+pub struct MemberJson {
+    /// Always `true`.
+    pub member: bool,
+    /// `success`, `failure` or `nonterminating`.
+    pub outcome: &'static str,
+    /// The outcome point the trace ends at, e.g. `¬I_Q`.
+    pub point: String,
+}
+
+/// `taskgram check --format json` of a non-member.
+#[derive(Debug, Clone, Serialize)]
+pub struct NonMemberJson<'a> {
+    /// Always `false`.
+    pub member: bool,
+    /// How many events, from the first, are a prefix of some member.
+    pub matched: usize,
+    /// The events that would have kept it a member prefix.
+    pub expected: Vec<&'a str>,
+    /// The event that broke it; `None` when the trace ends too early.
+    pub got: Option<&'a str>,
+}
+
 /// Returns whether the trace is a member.
 pub fn run(loaded: &Loaded, cfg: &CheckConfig, out: &mut dyn Write) -> io::Result<bool> {
     let lang = &loaded.analysis.language;
@@ -52,11 +76,14 @@ pub fn run(loaded: &Loaded, cfg: &CheckConfig, out: &mut dyn Write) -> io::Resul
     let result = check(lang, &labels);
     match (&result, cfg.format) {
         (Membership::Member(outcomes), Format::Json) => {
-            writeln!(
-                out,
-                "{}",
-                json!({"member": true, "outcome": outcomes[0].as_str()})
-            )?;
+            let ls: Vec<_> = labels.iter().flatten().copied().collect();
+            let json = MemberJson {
+                member: true,
+                outcome: outcomes[0].as_str(),
+                point: OutcomePoint::of_trace(lang, &ls, outcomes[0]).name(lang),
+            };
+            serde_json::to_writer(&mut *out, &json)?;
+            writeln!(out)?;
         }
         (
             Membership::NotMember {
@@ -66,13 +93,14 @@ pub fn run(loaded: &Loaded, cfg: &CheckConfig, out: &mut dyn Write) -> io::Resul
             },
             Format::Json,
         ) => {
-            let expected: Vec<&str> = expected.iter().map(|l| lang.name(*l)).collect();
-            let got = got.map(|i| events[i].clone());
-            writeln!(
-                out,
-                "{}",
-                json!({"member": false, "matched": matched, "expected": expected, "got": got})
-            )?;
+            let json = NonMemberJson {
+                member: false,
+                matched: *matched,
+                expected: expected.iter().map(|l| lang.name(*l)).collect(),
+                got: got.map(|i| events[i].as_str()),
+            };
+            serde_json::to_writer(&mut *out, &json)?;
+            writeln!(out)?;
         }
         (Membership::Member(outcomes), Format::Text) => {
             let ls: Vec<_> = labels.iter().flatten().copied().collect();

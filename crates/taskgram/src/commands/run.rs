@@ -1,13 +1,13 @@
 //! `taskgram run SCENARIO`: run a scenario headless on the simulated arm.
 
 use crate::Format;
-use serde_json::json;
+use serde::Serialize;
 use std::io::{self, Write};
 use std::path::PathBuf;
 use std::time::Instant;
 use taskgram_exec::Sim;
-use taskgram_exec::{RunEnd, RunOptions, RunReport, Scenario};
-use taskgram_record::{Fanout, McapRecorder, Recorder, RerunRecorder};
+use taskgram_exec::{RunEnd, RunOptions, RunReport, Scenario, TraceEvent};
+use taskgram_record::{EventRecord, Fanout, McapRecorder, Recorder, RerunRecorder};
 
 #[derive(Debug, Clone)]
 pub struct RunConfig {
@@ -84,30 +84,96 @@ pub fn end_kind(end: &RunEnd) -> &'static str {
     }
 }
 
-pub fn report_json(scenario: &Scenario, f: &Finished) -> serde_json::Value {
-    let r = &f.report;
-    let events: Vec<_> = r
-        .events
-        .iter()
-        .map(|e| json!({"event": e.label, "t": e.time_secs, "tick": e.tick}))
-        .collect();
-    json!({
-        "scenario": scenario.path.display().to_string(),
-        "outcome": r.outcome.map(|o| o.as_str()),
-        "point": r.point,
-        "member": r.member,
-        "events": events,
-        "expected": r.expectation.as_ref().map(|e| e.expected.clone()),
-        "expected_ok": r.expectation.as_ref().map(|e| e.ok),
-        "end": end_kind(&r.end),
-        "message": end_text(&r.end),
-        "defect": r.defect,
-        "recording_error": r.recording_error,
-        "sim_secs": r.sim_secs,
-        "ticks": r.ticks,
-        "wall_secs": f.wall_secs,
-        "real_time_factor": r.sim_secs / f.wall_secs.max(1e-9),
-    })
+/// `taskgram run --format json` (`docs/schemas/run.schema.json`).
+#[derive(Debug, Clone, Serialize)]
+pub struct RunJson<'a> {
+    /// The scenario file, as given.
+    pub scenario: String,
+    /// The scenario's name (its file stem).
+    pub name: &'a str,
+    /// The program file the scenario runs.
+    pub program: String,
+    /// The program's `main`.
+    pub main: &'a str,
+    /// `None` when the run was aborted before an outcome.
+    pub outcome: Option<&'static str>,
+    pub point: Option<&'a str>,
+    pub member: bool,
+    /// Set when the realized trace is not a member: a defect of taskgram.
+    pub defect: Option<&'a str>,
+    /// The scenario's `[expect]`, as written.
+    pub expected: Option<&'a str>,
+    pub expected_ok: Option<bool>,
+    /// `finished`, `timeout`, `diverged`, `interrupted` or `sim_error`.
+    pub end: &'static str,
+    pub message: String,
+    pub events: Vec<EventJson<'a>>,
+    pub ticks: u64,
+    pub sim_secs: f64,
+    pub wall_secs: f64,
+    pub real_time_factor: f64,
+    /// Why a recording is incomplete, if one is.
+    pub recording_error: Option<&'a str>,
+}
+
+/// One realized trace event, in `taskgram run` and `taskgram trace` (and
+/// what `taskgram check --trace-file` reads back).
+#[derive(Debug, Clone, Serialize)]
+pub struct EventJson<'a> {
+    pub event: &'a str,
+    /// Simulated seconds from the start of the run.
+    pub t: f64,
+    pub tick: u64,
+    /// Which predicate flipped, by how much; may be empty.
+    pub detail: &'a str,
+}
+
+impl<'a> From<&'a TraceEvent> for EventJson<'a> {
+    fn from(e: &'a TraceEvent) -> Self {
+        EventJson {
+            event: &e.label,
+            t: e.time_secs,
+            tick: e.tick,
+            detail: &e.detail,
+        }
+    }
+}
+
+impl<'a> From<&'a EventRecord> for EventJson<'a> {
+    fn from(e: &'a EventRecord) -> Self {
+        EventJson {
+            event: &e.label,
+            t: e.time_secs,
+            tick: e.tick,
+            detail: &e.detail,
+        }
+    }
+}
+
+impl<'a> RunJson<'a> {
+    pub fn new(scenario: &'a Scenario, f: &'a Finished) -> Self {
+        let r = &f.report;
+        RunJson {
+            scenario: scenario.path.display().to_string(),
+            name: &scenario.name,
+            program: scenario.program_path.display().to_string(),
+            main: scenario.program.main_name(),
+            outcome: r.outcome.map(|o| o.as_str()),
+            point: r.point.as_deref(),
+            member: r.member,
+            defect: r.defect.as_deref(),
+            expected: r.expectation.as_ref().map(|e| e.expected.as_str()),
+            expected_ok: r.expectation.as_ref().map(|e| e.ok),
+            end: end_kind(&r.end),
+            message: end_text(&r.end),
+            events: r.events.iter().map(EventJson::from).collect(),
+            ticks: r.ticks,
+            sim_secs: r.sim_secs,
+            wall_secs: f.wall_secs,
+            real_time_factor: r.sim_secs / f.wall_secs.max(1e-9),
+            recording_error: r.recording_error.as_deref(),
+        }
+    }
 }
 
 pub fn print(
@@ -118,7 +184,8 @@ pub fn print(
 ) -> io::Result<()> {
     let r = &f.report;
     if format == Format::Json {
-        return writeln!(out, "{}", report_json(scenario, f));
+        serde_json::to_writer(&mut *out, &RunJson::new(scenario, f))?;
+        return writeln!(out);
     }
     writeln!(
         out,

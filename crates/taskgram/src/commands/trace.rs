@@ -3,11 +3,12 @@
 //! against the program stored inside the recording.
 
 use crate::Format;
+use crate::commands::run::EventJson;
 use crate::input::{InputError, Loaded, load_program_text};
-use serde_json::json;
+use serde::Serialize;
 use std::io::{self, Write};
 use std::path::Path;
-use taskgram_record::{EventKind, RecordedRun};
+use taskgram_record::{EventKind, RecordedRun, RunSummary};
 
 pub fn read(path: &Path) -> Result<RecordedRun, InputError> {
     taskgram_record::read_trace(path).map_err(|e| InputError::Other(e.to_string()))
@@ -21,6 +22,44 @@ pub fn events(run: &RecordedRun) -> Vec<&taskgram_record::EventRecord> {
         .collect()
 }
 
+/// `taskgram trace --format json` (`docs/schemas/trace.schema.json`).
+#[derive(Debug, Clone, Serialize)]
+pub struct TraceJson<'a> {
+    /// The file, as given.
+    pub recording: String,
+    pub scenario: &'a str,
+    /// False when the file was cut short (no data-end record).
+    pub complete: bool,
+    /// The trace events (timeout notes left out), in order.
+    pub events: Vec<EventJson<'a>>,
+    /// `None` when the recording ends before the run's summary.
+    pub summary: Option<SummaryJson<'a>>,
+}
+
+/// The run's summary as the recording stored it.
+#[derive(Debug, Clone, Serialize)]
+pub struct SummaryJson<'a> {
+    /// `success`, `failure`, `nonterminating` or `aborted`.
+    pub outcome: &'a str,
+    pub member: bool,
+    pub ticks: u64,
+    pub sim_secs: f64,
+    /// Why the run stopped early, if it did.
+    pub error: Option<&'a str>,
+}
+
+impl<'a> SummaryJson<'a> {
+    fn new(s: &'a RunSummary) -> Self {
+        SummaryJson {
+            outcome: &s.outcome,
+            member: s.member,
+            ticks: s.ticks,
+            sim_secs: s.sim_secs,
+            error: s.error.as_deref(),
+        }
+    }
+}
+
 pub fn print(
     path: &Path,
     run: &RecordedRun,
@@ -30,16 +69,15 @@ pub fn print(
     let evs = events(run);
     match format {
         Format::Json => {
-            let events: Vec<_> = evs
-                .iter()
-                .map(|e| json!({"event": e.label, "t": e.time_secs, "tick": e.tick}))
-                .collect();
-            let summary = run.summary.as_ref().map(|s| json!({"outcome": s.outcome, "member": s.member, "ticks": s.ticks, "sim_secs": s.sim_secs, "error": s.error}));
-            writeln!(
-                out,
-                "{}",
-                json!({"recording": path.display().to_string(), "scenario": run.scenario_name, "complete": run.complete, "events": events, "summary": summary})
-            )
+            let json = TraceJson {
+                recording: path.display().to_string(),
+                scenario: &run.scenario_name,
+                complete: run.complete,
+                events: evs.iter().map(|e| EventJson::from(*e)).collect(),
+                summary: run.summary.as_ref().map(SummaryJson::new),
+            };
+            serde_json::to_writer(&mut *out, &json)?;
+            writeln!(out)
         }
         Format::Text => {
             writeln!(

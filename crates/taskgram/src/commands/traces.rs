@@ -2,7 +2,8 @@
 
 use crate::Format;
 use crate::input::Loaded;
-use serde_json::json;
+use serde::ser::{Serialize, SerializeSeq, SerializeStruct, Serializer};
+use std::cell::Cell;
 use std::io::{self, Write};
 use taskgram_traces::{Enumerator, Label, Language, Outcome, OutcomePoint};
 
@@ -57,51 +58,16 @@ pub fn run(
     });
     let summary = match cfg.format {
         Format::Json => {
-            write!(
-                out,
-                "{{\"main\":{},\"finite\":{},\"traces\":[",
-                json!(lang.main_name),
-                finite
-            )?;
-            let mut e = Enumerator::with_budget(lang, bound, cfg.work_limit);
-            let mut count = 0;
-            let mut longest = 0;
-            let mut limit_hit = false;
-            for (w, o) in e.by_ref() {
-                if count == cfg.limit {
-                    limit_hit = true;
-                    break;
-                }
-                if count > 0 {
-                    out.write_all(b",")?;
-                }
-                let item = json!({"events": words(lang, &w), "outcome": o.as_str()});
-                write!(out, "{item}")?;
-                count += 1;
-                longest = longest.max(w.len());
-            }
-            let exhausted = e.exhausted();
-            let complete_max_len = exhausted
-                .then(|| complete_bound(lang, bound, cfg))
-                .flatten();
-            let max_len = if bound == usize::MAX { longest } else { bound };
-            let truncated = limit_hit || exhausted || e.longer_exists() || !finite;
-            write!(
-                out,
-                "],\"max_len\":{max_len},\"truncated\":{truncated},\"exhausted\":{exhausted}"
-            )?;
-            if exhausted {
-                write!(out, ",\"complete_max_len\":{}", json!(complete_max_len))?;
-            }
-            writeln!(out, "}}")?;
-            Summary {
-                count,
-                max_len,
-                truncated,
-                limit_hit,
-                exhausted,
-                complete_max_len,
-            }
+            let listing = JsonListing {
+                lang,
+                finite,
+                bound,
+                cfg,
+                summary: Cell::new(None),
+            };
+            serde_json::to_writer(&mut *out, &listing)?;
+            writeln!(out)?;
+            listing.summary.get().expect("written with the listing")
         }
         Format::Text => {
             let name = &loaded.source.name;
@@ -229,6 +195,89 @@ pub fn run(
         }
     }
     Ok(summary)
+}
+
+/// `taskgram traces --format json` (`docs/schemas/traces.schema.json`):
+/// `{"main", "finite", "traces": [{"events", "outcome"}, ...], "max_len",
+/// "truncated", "exhausted", "complete_max_len"?}`. The traces are streamed
+/// from the enumerator while they are written, so memory does not grow with
+/// their number; the fields after them are what the listing found out, so
+/// serializing `traces` leaves its [`Summary`] in `summary` for them.
+struct JsonListing<'a> {
+    lang: &'a Language,
+    finite: bool,
+    bound: usize,
+    cfg: &'a TracesConfig,
+    summary: Cell<Option<Summary>>,
+}
+
+/// One listed trace.
+#[derive(serde::Serialize)]
+struct TraceJson<'a> {
+    events: Vec<&'a str>,
+    outcome: &'static str,
+}
+
+/// The `traces` array of a [`JsonListing`].
+struct Listed<'l, 'a>(&'l JsonListing<'a>);
+
+impl Serialize for JsonListing<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut json = s.serialize_struct("Traces", 7)?;
+        json.serialize_field("main", &self.lang.main_name)?;
+        json.serialize_field("finite", &self.finite)?;
+        json.serialize_field("traces", &Listed(self))?;
+        let summary = self.summary.get().expect("set by serializing `traces`");
+        json.serialize_field("max_len", &summary.max_len)?;
+        json.serialize_field("truncated", &summary.truncated)?;
+        json.serialize_field("exhausted", &summary.exhausted)?;
+        // Present only when the work limit stopped the listing: then `null`
+        // says that not even the shortest traces list whole.
+        if summary.exhausted {
+            json.serialize_field("complete_max_len", &summary.complete_max_len)?;
+        } else {
+            json.skip_field("complete_max_len")?;
+        }
+        json.end()
+    }
+}
+
+impl Serialize for Listed<'_, '_> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let JsonListing {
+            lang, bound, cfg, ..
+        } = *self.0;
+        let mut seq = s.serialize_seq(None)?;
+        let mut e = Enumerator::with_budget(lang, bound, cfg.work_limit);
+        let mut count = 0;
+        let mut longest = 0;
+        let mut limit_hit = false;
+        for (w, o) in e.by_ref() {
+            if count == cfg.limit {
+                limit_hit = true;
+                break;
+            }
+            seq.serialize_element(&TraceJson {
+                events: words(lang, &w),
+                outcome: o.as_str(),
+            })?;
+            count += 1;
+            longest = longest.max(w.len());
+        }
+        let exhausted = e.exhausted();
+        let complete_max_len = exhausted
+            .then(|| complete_bound(lang, bound, cfg))
+            .flatten();
+        self.0.summary.set(Some(Summary {
+            count,
+            max_len: if bound == usize::MAX { longest } else { bound },
+            truncated: limit_hit || exhausted || e.longer_exists() || !self.0.finite,
+            limit_hit,
+            exhausted,
+            complete_max_len,
+        }));
+        seq.end()
+    }
 }
 
 /// After a listing at `bound` ran out of work: the longest shorter bound that lists whole.
