@@ -20,7 +20,7 @@ pub struct Label {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Diagnostic {
     pub severity: Severity,
-    /// A stable short code (`E0101`, `W0201`), for tests and documentation.
+    /// A stable short code (`E0101`, `W0204`), for tests and documentation.
     pub code: &'static str,
     pub message: String,
     pub span: Span,

@@ -43,6 +43,8 @@ fn codes_in_source() -> std::collections::BTreeMap<String, String> {
             rust_files(&src, &mut files);
         }
     }
+    // The registry's reader and `taskgram explain` name codes as examples, not as diagnostics.
+    files.retain(|f| !f.ends_with("language/src/codes.rs") && !f.ends_with("commands/explain.rs"));
     let mut found = std::collections::BTreeMap::new();
     for file in files {
         let text = std::fs::read_to_string(&file).unwrap();
@@ -50,9 +52,12 @@ fn codes_in_source() -> std::collections::BTreeMap<String, String> {
         for i in 0..b.len().saturating_sub(4) {
             let word_start = i == 0 || !b[i - 1].is_ascii_alphanumeric();
             let word_end = b.get(i + 5).is_none_or(|c| !c.is_ascii_alphanumeric());
-            if word_start && word_end && codes::is_code(&text[i..i + 5]) {
+            let Some(word) = text.get(i..i + 5) else {
+                continue;
+            };
+            if word_start && word_end && codes::is_code(word) {
                 found
-                    .entry(text[i..i + 5].to_string())
+                    .entry(word.to_string())
                     .or_insert_with(|| file.display().to_string());
             }
         }

@@ -136,7 +136,10 @@ fn a_recorded_run_reads_back_with_its_trace() {
         "json",
     ]);
     assert_eq!(code, 0, "{out}");
-    assert_eq!(out.trim(), r#"{"member":true,"outcome":"failure"}"#);
+    assert_eq!(
+        out.trim(),
+        r#"{"member":true,"outcome":"failure","point":"¬I_Q"}"#
+    );
 
     // rrd, with rerun's own decoder: the arm, the world and the plots are there.
     use re_log_encoding::DecoderApp;
@@ -288,7 +291,12 @@ trait Fields {
 impl Fields for prost_reflect::DynamicMessage {
     fn field(&self, name: &str) -> prost_reflect::Value {
         self.get_field_by_name(name)
-            .unwrap_or_else(|| panic!("no field `{name}` in {}", self.descriptor().full_name()))
+            .unwrap_or_else(|| {
+                panic!(
+                    "no field `{name}` in {}",
+                    prost_reflect::ReflectMessage::descriptor(self).full_name()
+                )
+            })
             .into_owned()
     }
 }
