@@ -2,6 +2,7 @@
 
 pub mod analyse;
 pub mod check;
+pub mod explain;
 pub mod run;
 pub mod test;
 pub mod trace;
