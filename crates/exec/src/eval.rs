@@ -1,9 +1,12 @@
 //! Evaluating predicates on a snapshot of what the robot senses this tick,
-//! with the margin (how far from flipping) for logging.
+//! with the margin (how far from flipping) for logging and the sub-predicate
+//! that decided the value, for the events that say which part broke.
 
-use crate::vocab::{CPred, Expr, Signal};
-use taskgram_language::lexer::CmpOp;
-use taskgram_sim::nalgebra::{Isometry3, Vector3};
+use std::cmp::Ordering;
+
+use crate::vocab::{CPred, Expr, Leaf, ObjectSignal, Reading, Signal};
+use taskgram_language::lexer::{ArithOp, CmpOp};
+use taskgram_sim::nalgebra::{Isometry3, Point3, Vector3};
 use taskgram_sim::{FingerContact, Sim, ToolContact};
 
 /// What the sensors say this tick, read once and shared by every predicate
@@ -23,13 +26,24 @@ pub struct Sensed {
     pub contacts: Vec<ToolContact>,
     pub fingers: Vec<FingerContact>,
     pub gripper_width_m: Option<f64>,
+    /// The smaller of the two fingers' squeezing forces (every contact of each finger summed,
+    /// as the finger's motor feels it), N; 0 without a gripper.
+    pub gripper_force_n: f64,
+    /// The direction the fingers move along, world frame.
+    pub gripper_axis_world: Option<Vector3<f64>>,
     pub joint_positions: Vec<f64>,
+    /// This tick's reading of each of the program's contact channels
+    /// ([`crate::vocab::Plans::channels`]), filled by [`crate::channels::ChannelBank`].
+    pub channels: Vec<Reading>,
 }
 
 impl Sensed {
+    /// The sensors' state after the last step; the channels are left empty for the run's
+    /// [`crate::channels::ChannelBank`] to fill.
     pub fn read(sim: &Sim) -> Sensed {
         let w = sim.wrench();
         let (v, omega) = sim.tool_twist();
+        let fingers = sim.finger_contacts();
         Sensed {
             tick: sim.tick(),
             time_secs: sim.time_secs(),
@@ -41,9 +55,12 @@ impl Sensed {
             force_sensor_n: w.force_sensor_n,
             torque_sensor_nm: w.torque_sensor_nm,
             contacts: sim.contacts(),
-            fingers: sim.finger_contacts(),
+            gripper_force_n: squeeze(&fingers),
+            fingers,
             gripper_width_m: sim.gripper_width(),
+            gripper_axis_world: sim.gripper_axis_world(),
             joint_positions: sim.joint_positions(),
+            channels: Vec::new(),
         }
     }
 
@@ -61,24 +78,69 @@ impl Sensed {
         }
         found
     }
+
+    fn channel(&self, i: usize) -> Reading {
+        self.channels.get(i).copied().unwrap_or_default()
+    }
+}
+
+/// The gripper's squeezing force: each finger's contacts summed, the weaker finger's.
+fn squeeze(fingers: &[FingerContact]) -> f64 {
+    let mut per_finger: Vec<(&str, f64)> = Vec::new();
+    for f in fingers {
+        match per_finger.iter_mut().find(|(n, _)| *n == f.finger) {
+            Some(e) => e.1 += f.normal_force_n,
+            None => per_finger.push((&f.finger, f.normal_force_n)),
+        }
+    }
+    if per_finger.len() >= 2 {
+        per_finger
+            .iter()
+            .map(|(_, f)| *f)
+            .fold(f64::INFINITY, f64::min)
+    } else {
+        0.0
+    }
 }
 
 /// Memory of one predicate instance (a running servo's goal, say).
 #[derive(Debug, Clone, Default)]
 pub struct PredState {
-    /// Per `against` node: since when (s) it has held without interruption.
+    /// Per force node: since when (s) it has held without interruption.
     since_secs: Vec<Option<f64>>,
     /// Per `holding` node: where the object's centre was in the tool frame when the fingers
     /// got their grip (cleared when they lose it).
     grip_anchor: Vec<Option<Vector3<f64>>>,
+    /// Per `start(v)`: the value `v` had when the servo started.
+    start_values: Vec<Option<f64>>,
 }
 
 impl PredState {
     pub fn new(pred: &CPred) -> PredState {
+        let n = pred.slots();
         PredState {
-            since_secs: vec![None; pred.slots()],
-            grip_anchor: vec![None; pred.slots()],
+            since_secs: vec![None; n],
+            grip_anchor: vec![None; n],
+            start_values: vec![None; n],
         }
+    }
+
+    /// The state of a predicate whose task starts now: every `start(v)` takes its value.
+    /// (Without this, a `start(v)` takes its value when the predicate is first evaluated: a
+    /// composite's goal is evaluated only when its grammar ends.)
+    pub fn starting(pred: &CPred, env: &Env<'_>) -> PredState {
+        let mut state = PredState::new(pred);
+        let mut starts = Vec::new();
+        pred.for_each_expr(&mut |e| {
+            if let Expr::Start { expr, slot } = e {
+                starts.push((&**expr, *slot));
+            }
+        });
+        for (expr, slot) in starts {
+            let v = value(expr, env, &mut state);
+            state.start_values[slot] = Some(v);
+        }
+        state
     }
 }
 
@@ -91,29 +153,98 @@ pub struct Env<'a> {
     pub started_secs: f64,
 }
 
-/// The predicate's value and margin: positive when true, in the
-/// predicate's own units (N, m, ...); `and` takes the smaller margin, `or`
-/// the larger, `not` negates.
-pub fn eval(p: &CPred, env: &Env<'_>, state: &mut PredState) -> (bool, f64) {
+/// A predicate's value this tick, with its margin and the sub-predicate that decided it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Verdict<'p> {
+    pub value: bool,
+    /// Positive when true, in the predicate's own units (N, m, ...); `and` takes the smaller
+    /// margin, `or` the larger, `not` negates.
+    pub margin: f64,
+    pub decided_by: Option<Decision<'p>>,
+}
+
+/// The leaf of a predicate that decided its value: for `and`, the false part (or, when
+/// true, the one nearest to breaking); for `or`, the true part (or, when false, the one
+/// nearest to holding); `not` keeps its operand's.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Decision<'p> {
+    pub leaf: &'p Leaf,
+    /// The leaf's own value (under a `not`, the opposite of the predicate's).
+    pub holds: bool,
+    /// What the leaf reads, in [`Leaf::reads`]'s unit.
+    pub reading: Option<f64>,
+    /// The leaf's own margin.
+    pub margin: f64,
+}
+
+impl<'p> Verdict<'p> {
+    fn of(value: bool, margin: f64) -> Verdict<'p> {
+        Verdict {
+            value,
+            margin,
+            decided_by: None,
+        }
+    }
+
+    fn leaf(value: bool, margin: f64, leaf: &'p Leaf, reading: Option<f64>) -> Verdict<'p> {
+        Verdict {
+            value,
+            margin,
+            decided_by: Some(Decision {
+                leaf,
+                holds: value,
+                reading,
+                margin,
+            }),
+        }
+    }
+}
+
+/// The predicate's value, margin and deciding leaf.
+pub fn eval<'p>(p: &'p CPred, env: &Env<'_>, state: &mut PredState) -> Verdict<'p> {
     match p {
-        CPred::Const(b) => (*b, if *b { 1.0 } else { -1.0 }),
+        CPred::Const(b) => Verdict::of(*b, if *b { 1.0 } else { -1.0 }),
         CPred::Not(a) => {
-            let (v, m) = eval(a, env, state);
-            (!v, -m)
+            let v = eval(a, env, state);
+            Verdict {
+                value: !v.value,
+                margin: -v.margin,
+                decided_by: v.decided_by,
+            }
         }
         CPred::And(a, b) => {
-            let (va, ma) = eval(a, env, state);
-            let (vb, mb) = eval(b, env, state);
-            (va && vb, ma.min(mb))
+            let va = eval(a, env, state);
+            let vb = eval(b, env, state);
+            let pick_a = match (va.value, vb.value) {
+                (false, true) => true,
+                (true, false) => false,
+                // Nearer to breaking; `a` on a tie (or a NaN).
+                _ => vb.margin.partial_cmp(&va.margin) != Some(Ordering::Less),
+            };
+            Verdict {
+                value: va.value && vb.value,
+                margin: va.margin.min(vb.margin),
+                decided_by: if pick_a { va } else { vb }.decided_by,
+            }
         }
         CPred::Or(a, b) => {
-            let (va, ma) = eval(a, env, state);
-            let (vb, mb) = eval(b, env, state);
-            (va || vb, ma.max(mb))
+            let va = eval(a, env, state);
+            let vb = eval(b, env, state);
+            let pick_a = match (va.value, vb.value) {
+                (true, false) => true,
+                (false, true) => false,
+                // Nearer to holding; `a` on a tie (or a NaN).
+                _ => vb.margin.partial_cmp(&va.margin) != Some(Ordering::Greater),
+            };
+            Verdict {
+                value: va.value || vb.value,
+                margin: va.margin.max(vb.margin),
+                decided_by: if pick_a { va } else { vb }.decided_by,
+            }
         }
-        CPred::Cmp { lhs, op, rhs } => {
-            let l = value(lhs, env);
-            let r = value(rhs, env);
+        CPred::Cmp { lhs, op, rhs, leaf } => {
+            let l = value(lhs, env, state);
+            let r = value(rhs, env, state);
             let (v, m) = match op {
                 CmpOp::Lt => (l < r, r - l),
                 CmpOp::Le => (l <= r, r - l),
@@ -122,58 +253,67 @@ pub fn eval(p: &CPred, env: &Env<'_>, state: &mut PredState) -> (bool, f64) {
                 CmpOp::Eq => (l == r, -(l - r).abs()),
                 CmpOp::Ne => (l != r, (l - r).abs()),
             };
+            // The side the leaf reads: the one that is not a constant.
+            let reading = if matches!(lhs, Expr::Const(_)) { r } else { l };
             // NaN compares false on every side: report it as false.
             if l.is_nan() || r.is_nan() {
-                (false, f64::NAN)
+                Verdict::leaf(false, f64::NAN, leaf, Some(reading))
             } else {
-                (v, m)
+                Verdict::leaf(v, m, leaf, Some(reading))
             }
         }
-        CPred::Against {
-            object,
+        CPred::Force {
+            channel,
             min_force_n,
             dwell_secs,
+            raw,
             slot,
+            leaf,
         } => {
-            let force = env.sensed.contact_force(object);
-            let margin = force.unwrap_or(0.0) - min_force_n;
-            let now = force.is_some_and(|f| f >= *min_force_n);
+            let r = env.sensed.channel(*channel);
+            // Unless raw, a tick counts only when the force and its low-passed value both
+            // reach the threshold: a one-tick impact lifts the filtered value for many ticks
+            // after it, the force itself for one.
+            let force = if *raw {
+                r.raw_n
+            } else {
+                r.raw_n.min(r.filtered_n)
+            };
+            let now = r.touching && force >= *min_force_n;
+            let mut margin = force - min_force_n;
+            if !now && margin >= 0.0 {
+                margin = -1e-9;
+            }
             let since = &mut state.since_secs[*slot];
             if now {
                 let t0 = *since.get_or_insert(env.sensed.time_secs);
                 // Half a step of slack so a dwell of N steps takes N steps.
                 let held = env.sensed.time_secs - t0 + 0.5 * env.sim.dt_secs() >= *dwell_secs;
-                (held, margin)
+                Verdict::leaf(held, margin, leaf, Some(force))
             } else {
                 *since = None;
-                (false, margin)
+                Verdict::leaf(false, margin, leaf, Some(force))
             }
         }
-        CPred::At { target, tol_m } => {
+        CPred::At {
+            target,
+            tol_m,
+            leaf,
+        } => {
             let d = (env.sensed.tool_position() - Vector3::from(*target)).norm();
-            (d <= *tol_m, tol_m - d)
+            Verdict::leaf(d <= *tol_m, tol_m - d, leaf, Some(d))
         }
-        CPred::Contact { object } => {
-            let f = match object {
-                Some(o) => env.sensed.contact_force(o),
-                None => (!env.sensed.contacts.is_empty())
-                    .then(|| env.sensed.contacts.iter().map(|c| c.normal_force_n).sum()),
-            };
-            match f {
-                Some(f) => (true, f.max(1e-9)),
-                None => (false, -1.0),
-            }
-        }
-        CPred::PathClear { object } => match env.sim.path_clear(object) {
-            Ok(true) => (true, 1.0),
+        CPred::PathClear { object, leaf } => match env.sim.path_clear(object) {
+            Ok(true) => Verdict::leaf(true, 1.0, leaf, None),
             // An object removed by a fault has no path to it.
-            Ok(false) | Err(_) => (false, -1.0),
+            Ok(false) | Err(_) => Verdict::leaf(false, -1.0, leaf, None),
         },
         CPred::Holding {
             object,
             min_force_n,
             max_slip_m,
             slot,
+            leaf,
         } => {
             let mut per_finger: Vec<(&str, f64)> = Vec::new();
             for f in &env.sensed.fingers {
@@ -205,24 +345,82 @@ pub fn eval(p: &CPred, env: &Env<'_>, state: &mut PredState) -> (bool, f64) {
                 Some(here) if grip >= 0.0 => {
                     let slip = (here - *anchor.get_or_insert(here)).norm();
                     let moving_with = max_slip_m - slip;
-                    (moving_with > 0.0, grip.min(moving_with))
+                    Verdict::leaf(
+                        moving_with > 0.0,
+                        grip.min(moving_with),
+                        leaf,
+                        Some(weakest),
+                    )
                 }
                 _ => {
                     *anchor = None;
-                    (false, grip.min(-1e-9))
+                    Verdict::leaf(false, grip.min(-1e-9), leaf, Some(weakest))
                 }
             }
+        }
+        CPred::GripSensed {
+            object,
+            width_tol_m,
+            min_force_n,
+            leaf,
+        } => {
+            let s = env.sensed;
+            let nominal = s.gripper_axis_world.map(|a| object.width_along(&a));
+            let fit = match (s.gripper_width_m, nominal) {
+                (Some(w), Some(n)) => width_tol_m - (w - n).abs(),
+                _ => -1.0,
+            };
+            let grip = s.gripper_force_n - min_force_n;
+            Verdict::leaf(
+                grip >= 0.0 && fit > 0.0,
+                grip.min(fit),
+                leaf,
+                Some(s.gripper_force_n),
+            )
         }
     }
 }
 
-fn value(e: &Expr, env: &Env<'_>) -> f64 {
+fn value(e: &Expr, env: &Env<'_>, state: &mut PredState) -> f64 {
     let s = env.sensed;
     match e {
         Expr::Const(c) => *c,
-        Expr::Abs(a) => value(a, env).abs(),
+        Expr::Abs(a) => value(a, env, state).abs(),
+        Expr::Neg(a) => -value(a, env, state),
+        Expr::Arith(op, a, b) => {
+            let (a, b) = (value(a, env, state), value(b, env, state));
+            match op {
+                ArithOp::Add => a + b,
+                ArithOp::Sub => a - b,
+                ArithOp::Mul => a * b,
+                // A division by zero is infinite (or NaN for 0/0): it compares as IEEE says.
+                ArithOp::Div => a / b,
+            }
+        }
+        Expr::Start { expr, slot } => match state.start_values[*slot] {
+            Some(v) => v,
+            None => {
+                let v = value(expr, env, state);
+                state.start_values[*slot] = Some(v);
+                v
+            }
+        },
         Expr::Distance(o) => env.sim.distance_to(o).unwrap_or(f64::INFINITY),
-        Expr::ContactForce(o) => s.contact_force(o).unwrap_or(0.0),
+        Expr::ContactForce { channel, raw } => {
+            let r = s.channel(*channel);
+            if *raw { r.raw_n } else { r.filtered_n }
+        }
+        Expr::Object { object, signal } => match env.sim.object_pose(object) {
+            // An object removed by a fault is nowhere.
+            None => f64::NAN,
+            Some(pose) => match signal {
+                ObjectSignal::Position(i) => pose.translation.vector[*i],
+                ObjectSignal::Tilt => {
+                    let z = pose.rotation * Vector3::z();
+                    z.z.clamp(-1.0, 1.0).acos()
+                }
+            },
+        },
         Expr::Signal(sig) => match *sig {
             Signal::Force(i) => s.force_world_n[i],
             Signal::Torque(i) => s.torque_world_nm[i],
@@ -236,6 +434,14 @@ fn value(e: &Expr, env: &Env<'_>) -> f64 {
             Signal::Elapsed => s.time_secs - env.started_secs,
             Signal::Time => s.time_secs,
             Signal::GripperWidth => s.gripper_width_m.unwrap_or(f64::NAN),
+            Signal::GripperForce => s.gripper_force_n,
+            // Compiled to `Expr::Object`; never alone.
+            Signal::Object(_) => f64::NAN,
         },
     }
+}
+
+/// The tool point as a point, for geometry queries.
+pub fn tool_point(s: &Sensed) -> Point3<f64> {
+    Point3::from(s.tool_position())
 }

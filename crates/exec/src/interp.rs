@@ -8,7 +8,7 @@
 //! servos, evaluating conditions) happens in [`Interp::advance`]; per-tick
 //! monitoring of goals and invariants in [`Interp::monitor`].
 
-use crate::eval::{Env, PredState, Sensed, eval};
+use crate::eval::{Decision, Env, PredState, Sensed, Verdict, eval};
 use crate::servo::{Command, Servo};
 use crate::vocab::Plans;
 use taskgram_language::{Element, NtId, Program, TaskId, TaskKind};
@@ -25,8 +25,76 @@ pub struct TraceEvent {
     pub subject: String,
     pub tick: u64,
     pub time_secs: f64,
-    /// Which predicate decided, with its margin.
+    /// Which predicate decided, with its margin, as a sentence.
     pub detail: String,
+    /// For a goal, invariant or condition event: the sub-predicate that decided it.
+    pub decided_by: Option<DecidedBy>,
+}
+
+/// The sub-predicate that decided a goal, invariant or condition event, and what it read:
+/// `abs(fx) < 6` broke with `abs(fx)` = 6.24 N.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DecidedBy {
+    /// As the program writes it.
+    pub predicate: String,
+    /// Its own value (under a `not`, the opposite of the event's predicate).
+    pub holds: bool,
+    /// What it read, the value and its unit (`""`: none).
+    pub reading: Option<(String, f64, &'static str)>,
+    /// Its own margin, positive when it holds.
+    pub margin: f64,
+}
+
+impl DecidedBy {
+    fn of(d: &Decision<'_>) -> DecidedBy {
+        DecidedBy {
+            predicate: d.leaf.text.clone(),
+            holds: d.holds,
+            reading: d
+                .leaf
+                .reads
+                .as_ref()
+                .zip(d.reading)
+                .map(|((what, unit), v)| (what.clone(), v, *unit)),
+            margin: d.margin,
+        }
+    }
+
+    /// `abs(fx) < 6 broke: abs(fx) = 6.24 N (margin -0.24)`; `broke` is the verb for a leaf
+    /// that is false.
+    pub fn describe(&self, broke: &str) -> String {
+        let verb = if self.holds { "holds" } else { broke };
+        let mut out = format!("{} {verb}", self.predicate);
+        if let Some((what, v, unit)) = &self.reading {
+            let unit = if unit.is_empty() {
+                String::new()
+            } else {
+                format!(" {unit}")
+            };
+            out.push_str(&format!(": {what} = {}{unit}", short(*v)));
+        }
+        out.push_str(&format!(" (margin {})", short(self.margin)));
+        out
+    }
+}
+
+/// A number in at most four decimals, without trailing zeros: `6.24`, `-0.0001`, `12`.
+fn short(x: f64) -> String {
+    let s = format!("{x:.4}");
+    let s = if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    };
+    if s == "-0" { "0".into() } else { s }
+}
+
+/// An event's detail and decision from a verdict: `prefix` then the deciding part.
+fn decided(prefix: &str, v: &Verdict<'_>, broke: &str) -> (String, Option<DecidedBy>) {
+    match v.decided_by.as_ref().map(DecidedBy::of) {
+        Some(d) => (format!("{prefix}{}", d.describe(broke)), Some(d)),
+        None => (format!("{prefix}margin {}", short(v.margin)), None),
+    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -107,8 +175,18 @@ struct Ctx<'a> {
     events: &'a mut Vec<TraceEvent>,
 }
 
-impl Ctx<'_> {
+impl<'a> Ctx<'a> {
     fn emit(&mut self, label: String, kind: EventKind, subject: &str, detail: String) {
+        self.emit_decided(label, kind, subject, (detail, None));
+    }
+
+    fn emit_decided(
+        &mut self,
+        label: String,
+        kind: EventKind,
+        subject: &str,
+        (detail, decided_by): (String, Option<DecidedBy>),
+    ) {
         self.events.push(TraceEvent {
             label,
             kind,
@@ -116,10 +194,11 @@ impl Ctx<'_> {
             tick: self.sensed.tick,
             time_secs: self.sensed.time_secs,
             detail,
+            decided_by,
         });
     }
 
-    fn env(&self, started_secs: f64) -> Env<'_> {
+    fn env(&self, started_secs: f64) -> Env<'a> {
         Env {
             sensed: self.sensed,
             sim: self.sim,
@@ -206,11 +285,8 @@ fn choose<'p>(program: &'p Program, plans: &Plans, n: NtId, ctx: &Ctx<'_>) -> &'
         match alt.elements.first() {
             Some(Element::Servo(t, _)) => {
                 let inv = &plans.task(*t).invariant;
-                let (ok, _) = eval(
-                    inv,
-                    &ctx.env(ctx.sensed.time_secs),
-                    &mut PredState::new(inv),
-                );
+                let env = ctx.env(ctx.sensed.time_secs);
+                let ok = eval(inv, &env, &mut PredState::starting(inv, &env)).value;
                 if ok {
                     return &alt.elements;
                 }
@@ -257,16 +333,12 @@ fn advance<'p>(
                     }
                     Element::Conditional { cond, body, .. } => {
                         let p = plans.condition(*cond);
-                        let (v, m) =
-                            eval(p, &ctx.env(ctx.sensed.time_secs), &mut PredState::new(p));
+                        let env = ctx.env(ctx.sensed.time_secs);
+                        let verdict = eval(p, &env, &mut PredState::starting(p, &env));
                         let name = program.cond_name(*cond);
-                        if v {
-                            ctx.emit(
-                                name.clone(),
-                                EventKind::ConditionTrue,
-                                &name,
-                                format!("margin {m:.4}"),
-                            );
+                        let detail = decided("", &verdict, "is false");
+                        if verdict.value {
+                            ctx.emit_decided(name.clone(), EventKind::ConditionTrue, &name, detail);
                             if !body.elements.is_empty() {
                                 proc.stack.push(Frame::Rest {
                                     elems: &body.elements,
@@ -274,11 +346,11 @@ fn advance<'p>(
                                 });
                             }
                         } else {
-                            ctx.emit(
+                            ctx.emit_decided(
                                 format!("¬{name}"),
                                 EventKind::ConditionFalse,
                                 &name,
-                                format!("margin {m:.4}"),
+                                detail,
                             );
                         }
                     }
@@ -329,22 +401,22 @@ fn advance<'p>(
             } => {
                 let t = *task;
                 let plan = plans.task(t);
-                let (ok, m) = eval(&plan.goal, &ctx.env(*started_secs), goal);
+                let verdict = eval(&plan.goal, &ctx.env(*started_secs), goal);
                 let name = program.task(t).name.clone();
-                if ok {
-                    ctx.emit(
+                if verdict.value {
+                    ctx.emit_decided(
                         label(program, "G_", t),
                         EventKind::Goal,
                         &name,
-                        format!("margin {m:.4}"),
+                        decided("", &verdict, "is false"),
                     );
                     proc.stack.pop();
                 } else {
-                    ctx.emit(
+                    ctx.emit_decided(
                         label(program, "¬G_", t),
                         EventKind::GoalFailed,
                         &name,
-                        format!("grammar done, goal false (margin {m:.4})"),
+                        decided("grammar done, goal false: ", &verdict, "is false"),
                     );
                     return Status::Failed;
                 }
@@ -371,12 +443,15 @@ fn start_task<'p>(
         &task.name,
         String::new(),
     );
+    let env = ctx.env(now);
     if let TaskKind::Composite(g) = &task.kind {
+        let goal = PredState::starting(&plan.goal, &env);
+        let invariant = PredState::starting(&plan.invariant, &env);
         proc.stack.push(Frame::Composite {
             task: t,
             started_secs: now,
-            goal: PredState::new(&plan.goal),
-            invariant: PredState::new(&plan.invariant),
+            goal,
+            invariant,
         });
         let alt = choose(program, plans, program.grammar(*g).start, ctx);
         if !alt.is_empty() {
@@ -384,26 +459,23 @@ fn start_task<'p>(
         }
         return Status::Running;
     }
-    let mut inv = PredState::new(&plan.invariant);
-    let (ok, m) = eval(&plan.invariant, &ctx.env(now), &mut inv);
-    if !ok {
-        ctx.emit(
+    let mut inv = PredState::starting(&plan.invariant, &env);
+    let verdict = eval(&plan.invariant, &env, &mut inv);
+    if !verdict.value {
+        let detail = decided("invariant false at start: ", &verdict, "broke");
+        ctx.emit_decided(
             label(program, "¬I_", t),
             EventKind::InvariantBroken,
             &task.name,
-            format!("invariant false at start (margin {m:.4})"),
+            detail,
         );
         return Status::Failed;
     }
-    let mut goal = PredState::new(&plan.goal);
-    let (done, m) = eval(&plan.goal, &ctx.env(now), &mut goal);
-    if done {
-        ctx.emit(
-            label(program, "G_", t),
-            EventKind::Goal,
-            &task.name,
-            format!("goal already held at start (margin {m:.4})"),
-        );
+    let mut goal = PredState::starting(&plan.goal, &env);
+    let verdict = eval(&plan.goal, &env, &mut goal);
+    if verdict.value {
+        let detail = decided("goal already held at start: ", &verdict, "is false");
+        ctx.emit_decided(label(program, "G_", t), EventKind::Goal, &task.name, detail);
         return Status::Running;
     }
     let Some(strategy) = &plan.strategy else {
@@ -438,15 +510,21 @@ fn monitor<'p>(
         {
             let t = *task;
             let plan = plans.task(t);
-            let (ok, m) = eval(&plan.invariant, &ctx.env(*started_secs), invariant);
-            samples.push((format!("I_{}", plan.name), PredicateRole::Invariant, ok, m));
-            if !ok {
+            let verdict = eval(&plan.invariant, &ctx.env(*started_secs), invariant);
+            samples.push((
+                format!("I_{}", plan.name),
+                PredicateRole::Invariant,
+                verdict.value,
+                verdict.margin,
+            ));
+            if !verdict.value {
                 let name = plan.name.clone();
-                ctx.emit(
+                let detail = decided("inherited invariant: ", &verdict, "broke");
+                ctx.emit_decided(
                     label(program, "¬I_", t),
                     EventKind::InvariantBroken,
                     &name,
-                    format!("inherited invariant broke (margin {m:.4})"),
+                    detail,
                 );
                 return Status::Failed;
             }
@@ -455,25 +533,37 @@ fn monitor<'p>(
     match proc.stack.last_mut() {
         Some(Frame::Servo(s)) => {
             let plan = plans.task(s.task);
-            let (ok, m) = eval(&plan.invariant, &ctx.env(s.started_secs), &mut s.invariant);
-            samples.push((format!("I_{}", plan.name), PredicateRole::Invariant, ok, m));
-            if !ok {
-                ctx.emit(
+            let verdict = eval(&plan.invariant, &ctx.env(s.started_secs), &mut s.invariant);
+            samples.push((
+                format!("I_{}", plan.name),
+                PredicateRole::Invariant,
+                verdict.value,
+                verdict.margin,
+            ));
+            if !verdict.value {
+                let detail = decided("", &verdict, "broke");
+                ctx.emit_decided(
                     label(program, "¬I_", s.task),
                     EventKind::InvariantBroken,
                     &plan.name,
-                    format!("invariant broke (margin {m:.4})"),
+                    detail,
                 );
                 return Status::Failed;
             }
-            let (done, m) = eval(&plan.goal, &ctx.env(s.started_secs), &mut s.goal);
-            samples.push((format!("G_{}", plan.name), PredicateRole::Goal, done, m));
-            if done {
-                ctx.emit(
+            let verdict = eval(&plan.goal, &ctx.env(s.started_secs), &mut s.goal);
+            samples.push((
+                format!("G_{}", plan.name),
+                PredicateRole::Goal,
+                verdict.value,
+                verdict.margin,
+            ));
+            if verdict.value {
+                let detail = decided("", &verdict, "is false");
+                ctx.emit_decided(
                     label(program, "G_", s.task),
                     EventKind::Goal,
                     &plan.name,
-                    format!("margin {m:.4}"),
+                    detail,
                 );
                 proc.stack.pop();
             }

@@ -10,6 +10,7 @@
 //! Scenario files are described in [`scenario`]; the vocabulary in
 //! `docs/vocabulary.md`.
 
+pub mod channels;
 pub mod conflicts;
 pub mod end;
 pub mod eval;
@@ -22,7 +23,7 @@ pub mod vocab;
 pub use end::EndKind;
 pub use interp::TraceEvent;
 pub use run::{Defect, NoRecorder, Run, RunEnd, RunOptions, RunReport, run, run_with_sim};
-pub use scenario::{LoadError, Scenario};
+pub use scenario::{LoadError, LoadOptions, Scenario};
 /// Rapier solver iterations per step when the scenario sets none.
 pub use taskgram_sim::DEFAULT_SOLVER_ITERATIONS;
 /// The simulated world a run steps; built by [`Scenario::build_sim`].

@@ -17,6 +17,7 @@ pub use membership::{Defect, Departure};
 pub use recording::{NoRecorder, pose};
 pub use report::{ExpectationResult, RunReport, RunStats, StatSample};
 
+use crate::channels::ChannelBank;
 use crate::eval::Sensed;
 use crate::interp::{Interp, Monitored, Status, TraceEvent};
 use crate::scenario::Scenario;
@@ -115,6 +116,8 @@ pub struct Run<'s> {
     trace_check: TraceCheck<'s>,
     interp: Interp<'s>,
     faults: Faults<'s>,
+    /// The contact forces the monitors read, low-passed tick by tick.
+    channels: ChannelBank,
     stats: RunStats,
     /// Events of the trace already fed to the membership check and the recorder.
     published: usize,
@@ -146,7 +149,9 @@ impl<'s> Run<'s> {
     ) -> Run<'s> {
         let recording = Recording::begin(recorder, scenario, &sim);
         let mut interp = Interp::new(&scenario.program, &scenario.plans);
-        let sensed = Sensed::read(&sim);
+        let mut channels = ChannelBank::new(&scenario.plans.channels, sim.dt_secs());
+        let mut sensed = Sensed::read(&sim);
+        channels.update(&sim, &mut sensed);
         let status = interp.advance(&sim, &sensed);
         let mut run = Run {
             scenario,
@@ -156,6 +161,7 @@ impl<'s> Run<'s> {
             trace_check: TraceCheck::new(&scenario.analysis.language),
             interp,
             faults: Faults::new(scenario),
+            channels,
             stats: RunStats::default(),
             published: 0,
             monitored: Vec::new(),
@@ -250,6 +256,7 @@ impl<'s> Run<'s> {
         self.faults.disturb(&mut self.sim);
         step(&mut self.sim);
         self.sensed = Sensed::read(&self.sim);
+        self.channels.update(&self.sim, &mut self.sensed);
         if let Some(message) = divergence::diverged(&self.sensed, &self.sim) {
             return Some(RunEnd::Diverged { message });
         }

@@ -9,7 +9,7 @@ use taskgram_language::{Diagnostic, Program, Source, Span};
 use taskgram_sim::{InitialJoints, ObjectSpec, Sim, SimError, WorldSpec};
 use taskgram_traces::Analysis;
 
-use crate::vocab::{self, Plans};
+use crate::vocab::{self, Cell, MonitorMode, Plans};
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -28,6 +28,9 @@ pub struct ScenarioFile {
     pub faults: Vec<Fault>,
     #[serde(default)]
     pub expect: Expect,
+    /// How the program's goals, invariants and conditions read the world.
+    #[serde(default)]
+    pub monitors: MonitorsSpec,
     /// Parameters to vary, expanded into runs by `taskgram test` (see
     /// `docs/testing.md`). A single run (`taskgram run`) uses the values
     /// written in the rest of the file and ignores this table.
@@ -57,6 +60,25 @@ impl Default for RunSpec {
             max_sim_secs: default_max_sim_secs(),
         }
     }
+}
+
+/// `[monitors]`: how the program's predicates read the world.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MonitorsSpec {
+    /// `oracle` (the default): the simulator's truth is allowed (per-object contact forces,
+    /// objects' poses); `sensed`: only what a real robot senses, so that sensor bias, noise
+    /// and filtering reach every monitor.
+    #[serde(default)]
+    pub mode: MonitorMode,
+}
+
+/// How to load a scenario beyond what its file says.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct LoadOptions {
+    /// Evaluate the monitors so whatever the file's `[monitors] mode` says
+    /// (`taskgram run --sensed`).
+    pub monitors: Option<MonitorMode>,
 }
 
 /// Something that happens to the world at a given simulated time
@@ -188,14 +210,26 @@ pub fn span_of(text: &str, path: &[&str]) -> Option<Span> {
 
 impl Scenario {
     pub fn load(path: &Path) -> Result<Scenario, LoadError> {
+        Scenario::load_with(path, LoadOptions::default())
+    }
+
+    pub fn load_with(path: &Path, options: LoadOptions) -> Result<Scenario, LoadError> {
         let text = std::fs::read_to_string(path).map_err(|source| LoadError::Io {
             path: path.to_path_buf(),
             source,
         })?;
-        Scenario::from_text(path, text)
+        Scenario::from_text_with(path, text, options)
     }
 
     pub fn from_text(path: &Path, text: String) -> Result<Scenario, LoadError> {
+        Scenario::from_text_with(path, text, LoadOptions::default())
+    }
+
+    pub fn from_text_with(
+        path: &Path,
+        text: String,
+        options: LoadOptions,
+    ) -> Result<Scenario, LoadError> {
         let source = Source::new(path.display().to_string(), text.clone());
         let file: ScenarioFile = toml::from_str(&text).map_err(|e| {
             let span = e
@@ -224,18 +258,29 @@ impl Scenario {
                     diagnostics,
                 }
             })?;
-        let mut objects: BTreeSet<String> =
-            file.world.objects.iter().map(|o| o.name.clone()).collect();
-        for f in &file.faults {
-            if let Fault::Add { object, .. } = f {
-                objects.insert(object.name.clone());
+        let added = file.faults.iter().filter_map(|f| match f {
+            Fault::Add { object, .. } => Some(object),
+            _ => None,
+        });
+        let mode = options.monitors.unwrap_or(file.monitors.mode);
+        let cell = Cell::of_world(&file.world, added, mode);
+        let plans = vocab::compile(&program, &cell).map_err(|mut diagnostics| {
+            // Say where sensed mode came from, under each refusal.
+            let origin = match options.monitors {
+                Some(_) => "`--sensed` asks for sensed monitors".to_string(),
+                None => format!(
+                    "the scenario asks for sensed monitors: `[monitors] mode = \"sensed\"` in {}",
+                    path.display()
+                ),
+            };
+            for d in diagnostics.iter_mut().filter(|d| d.code == "E0360") {
+                *d = d.clone().with_note(origin.clone());
             }
-        }
-        let plans =
-            vocab::compile(&program, &objects).map_err(|diagnostics| LoadError::Diagnostics {
+            LoadError::Diagnostics {
                 file: program_source.clone(),
                 diagnostics,
-            })?;
+            }
+        })?;
         if let Some(p) = &file.expect.point
             && taskgram_traces::OutcomePoint::parse(&analysis.language, p).is_none()
         {

@@ -15,9 +15,10 @@ mod compile;
 pub mod doc;
 mod ir;
 pub mod table;
+pub mod usage;
 
-pub use compile::compile;
+pub use compile::{Cell, compile};
 pub use ir::{
-    AXIS_NAMES, Actuator, AxisLaw, CPred, DEFAULT_MAX_SLIP_M, Expr, Plans, Signal, Strategy,
-    TaskFrame, TaskPlan,
+    AXIS_NAMES, Actuator, AxisLaw, Body, CPred, Channel, DEFAULT_MAX_SLIP_M, Expr, Leaf, Measure,
+    MonitorMode, ObjectSignal, Plans, Reading, Signal, Strategy, TaskFrame, TaskPlan,
 };

@@ -99,11 +99,21 @@ fn nominal_run_meets_the_control_quality_bounds() {
     // During R, after 0.5 s of settling: the contact force stays within 20%
     // of the 10 N set-point, and the tool never leaves the table.
     let (c_r, g_r) = (at("C_R"), at("G_R"));
+    // The slide ends when the ball meets the wall: `G_R` follows once the
+    // wall's filtered force has held 3 N for its dwell, while the ball
+    // bounces on the wall's face.
+    let meets_wall = r
+        .stats
+        .samples
+        .iter()
+        .find(|s| s.time_secs > c_r && s.contacts.iter().any(|(o, _)| o == "wall"))
+        .map_or(g_r, |s| s.time_secs);
+    assert!(meets_wall <= g_r, "G_R before the ball met the wall");
     let slide: Vec<_> = r
         .stats
         .samples
         .iter()
-        .filter(|s| s.time_secs > c_r && s.time_secs < g_r)
+        .filter(|s| s.time_secs > c_r && s.time_secs < meets_wall)
         .collect();
     assert!(slide.len() > 1000, "R slid for {} ticks", slide.len());
     for s in &slide {

@@ -32,8 +32,10 @@ const SCENARIOS: &[&str] = &[
 const NOT_REALIZED: &[(&str, &str)] = &[
     (
         "¬G_insert",
-        "cannot happen: `insert`'s goal (z < 0.0675) is part of `push_in`'s goal, and both are \
-         evaluated in the tick `push_in` ends",
+        "cannot happen: `push_in` ends with the peg against the hole's bottom, and `insert`'s \
+         goal (peg.z < 0.061) is evaluated in that tick; an upright peg with its tip on the \
+         bottom has its centre at 0.06, and only one tilted by 4° or more would be above \
+         0.061, which 1 mm of clearance in a 30 mm deep hole does not allow (2° at most)",
     ),
     (
         "C_chamfer",

@@ -5,16 +5,12 @@
 //! every strategy, law and predicate with its defaults. Guards the codes,
 //! places, wordings, hints and defaults users and the bad-input corpus rely on.
 
-use std::collections::BTreeSet;
 use taskgram_exec::vocab;
 use taskgram_language::{Source, render_all};
 
 /// The objects the cases' world has.
-fn objects() -> BTreeSet<String> {
-    ["table", "wall", "peg"]
-        .iter()
-        .map(|s| s.to_string())
-        .collect()
+fn objects() -> vocab::Cell {
+    vocab::Cell::of_names(["table", "wall", "peg"])
 }
 
 /// A program whose one task has the given fields, run by a one-production grammar.
@@ -72,7 +68,12 @@ fn cases() -> Vec<(&'static str, String)> {
         ("unknown predicate call", goal("contcat()")),
         ("unknown predicate call, far from all", goal("wobble(table)")),
         ("against an unknown object", goal("E against tabel(force = 3)")),
-        ("against with another subject", goal("wall against table")),
+        ("against with a subject that is nothing", goal("probe against table")),
+        ("an object against itself", goal("table against table(force = 2)")),
+        ("an object in contact with itself", goal("contact(peg, peg)")),
+        ("contact of any with an object", goal("contact(any, table)")),
+        ("a signal of an unknown object", goal("tabel.z > 0.1")),
+        ("not a signal of an object", goal("table.height > 0.1")),
         ("against's arguments", goal("E against table(foo = 1, 1, 2, 3)")),
         ("against as a call, bad force", goal("against(table, force = x)")),
         ("against as a call, no object", goal("against(force = 2)")),

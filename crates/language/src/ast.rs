@@ -1,7 +1,8 @@
 //! The syntax tree of a `.task` file, exactly as written. Every node has a span.
 
-use crate::lexer::CmpOp;
+use crate::lexer::{ArithOp, CmpOp};
 use crate::span::Span;
+use std::fmt;
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Name {
@@ -97,12 +98,32 @@ pub enum Value {
     Name(Name),
     List(Vec<Value>, Span),
     Call(Call),
+    /// `lhs OP rhs`: `x - 0.3994`, `2 * 5`.
+    Binary {
+        op: ArithOp,
+        lhs: Box<Value>,
+        rhs: Box<Value>,
+        span: Span,
+    },
+    /// `-v` (a minus before a number literal is part of the number).
+    Neg(Box<Value>, Span),
+    /// `OBJ.FIELD`: a signal of a named object, `peg.z`.
+    Field {
+        object: Name,
+        field: Name,
+        span: Span,
+    },
 }
 
 impl Value {
     pub fn span(&self) -> Span {
         match self {
-            Value::Number(_, s) | Value::Str(_, s) | Value::List(_, s) => *s,
+            Value::Number(_, s)
+            | Value::Str(_, s)
+            | Value::List(_, s)
+            | Value::Neg(_, s)
+            | Value::Binary { span: s, .. }
+            | Value::Field { span: s, .. } => *s,
             Value::Name(n) => n.span,
             Value::Call(c) => c.span,
         }
@@ -214,4 +235,156 @@ impl Element {
 pub struct MainDecl {
     pub name: Name,
     pub span: Span,
+}
+
+// Printing, as a program would write it: how events name the sub-predicate that decided
+// them. Arithmetic is parenthesized only where precedence needs it.
+
+impl fmt::Display for Name {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.text)
+    }
+}
+
+impl fmt::Display for Arg {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match &self.key {
+            Some(k) => write!(f, "{k} = {}", self.value),
+            None => write!(f, "{}", self.value),
+        }
+    }
+}
+
+fn write_args(f: &mut fmt::Formatter<'_>, args: &[Arg]) -> fmt::Result {
+    for (i, a) in args.iter().enumerate() {
+        if i > 0 {
+            f.write_str(", ")?;
+        }
+        write!(f, "{a}")?;
+    }
+    Ok(())
+}
+
+impl fmt::Display for Call {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}(", self.name)?;
+        write_args(f, &self.args)?;
+        f.write_str(")")
+    }
+}
+
+impl Value {
+    /// How tightly the value binds: an operand of lower precedence than its operator needs
+    /// parentheses.
+    fn precedence(&self) -> u8 {
+        match self {
+            Value::Binary { op, .. } => op.precedence(),
+            Value::Neg(..) => 3,
+            _ => 4,
+        }
+    }
+}
+
+impl fmt::Display for Value {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Value::Number(n, _) => write!(f, "{n}"),
+            Value::Str(s, _) => write!(f, "{s:?}"),
+            Value::Name(n) => write!(f, "{n}"),
+            Value::List(items, _) => {
+                f.write_str("[")?;
+                for (i, v) in items.iter().enumerate() {
+                    if i > 0 {
+                        f.write_str(", ")?;
+                    }
+                    write!(f, "{v}")?;
+                }
+                f.write_str("]")
+            }
+            Value::Call(c) => write!(f, "{c}"),
+            Value::Binary { op, lhs, rhs, .. } => {
+                let p = op.precedence();
+                // `a - (b - c)`, `a / (b * c)`: the right operand of `-` and `/` keeps its
+                // parentheses at equal precedence.
+                let right_needs = rhs.precedence() < p
+                    || (rhs.precedence() == p && matches!(op, ArithOp::Sub | ArithOp::Div));
+                if lhs.precedence() < p {
+                    write!(f, "({lhs})")?;
+                } else {
+                    write!(f, "{lhs}")?;
+                }
+                write!(f, " {} ", op.as_str())?;
+                if right_needs {
+                    write!(f, "({rhs})")
+                } else {
+                    write!(f, "{rhs}")
+                }
+            }
+            Value::Neg(v, _) => {
+                if v.precedence() < 3 {
+                    write!(f, "-({v})")
+                } else {
+                    write!(f, "-{v}")
+                }
+            }
+            Value::Field { object, field, .. } => write!(f, "{object}.{field}"),
+        }
+    }
+}
+
+impl Pred {
+    fn precedence(&self) -> u8 {
+        match self {
+            Pred::Or(..) => 1,
+            Pred::And(..) => 2,
+            Pred::Not(..) => 3,
+            _ => 4,
+        }
+    }
+}
+
+impl fmt::Display for Pred {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let operand = |f: &mut fmt::Formatter<'_>, p: &Pred, min: u8| {
+            if p.precedence() < min {
+                write!(f, "({p})")
+            } else {
+                write!(f, "{p}")
+            }
+        };
+        match self {
+            Pred::Const(b, _) => write!(f, "{b}"),
+            Pred::Not(p, _) => {
+                f.write_str("not ")?;
+                operand(f, p, 3)
+            }
+            Pred::And(a, b, _) => {
+                operand(f, a, 2)?;
+                f.write_str(" and ")?;
+                operand(f, b, 3)
+            }
+            Pred::Or(a, b, _) => {
+                operand(f, a, 1)?;
+                f.write_str(" or ")?;
+                operand(f, b, 2)
+            }
+            Pred::Compare { lhs, op, rhs, .. } => write!(f, "{lhs} {} {rhs}", op.as_str()),
+            Pred::Against {
+                subject,
+                object,
+                args,
+                ..
+            } => {
+                write!(f, "{subject} against {object}")?;
+                if !args.is_empty() {
+                    f.write_str("(")?;
+                    write_args(f, args)?;
+                    f.write_str(")")?;
+                }
+                Ok(())
+            }
+            Pred::Call(c) => write!(f, "{c}"),
+            Pred::Ref(n) => write!(f, "{n}"),
+        }
+    }
 }

@@ -30,6 +30,11 @@ pub enum Tok {
     /// `ε`
     Epsilon,
     Cmp(CmpOp),
+    /// `+`, `-`, `*`, `/` between values (a sign directly before a number where no value
+    /// ends is part of the number: `set = -10`).
+    Arith(ArithOp),
+    /// `.`, between an object and its signal (`peg.z`).
+    Dot,
     Newline,
     /// A character that starts no token; the string is what was seen.
     Error(String),
@@ -60,7 +65,44 @@ impl CmpOp {
     }
 }
 
+/// Arithmetic operators in values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ArithOp {
+    Add,
+    Sub,
+    Mul,
+    Div,
+}
+
+impl ArithOp {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ArithOp::Add => "+",
+            ArithOp::Sub => "-",
+            ArithOp::Mul => "*",
+            ArithOp::Div => "/",
+        }
+    }
+
+    /// Binding strength: `*` and `/` bind tighter than `+` and `-`.
+    pub fn precedence(self) -> u8 {
+        match self {
+            ArithOp::Add | ArithOp::Sub => 1,
+            ArithOp::Mul | ArithOp::Div => 2,
+        }
+    }
+}
+
 impl Tok {
+    /// Whether a value can end with this token, so that a `-` after it is an operator
+    /// (`z-0.05`) rather than the sign of a number (`= -0.05`).
+    fn ends_value(&self) -> bool {
+        matches!(
+            self,
+            Tok::Ident(_) | Tok::Number(_) | Tok::Str(_) | Tok::RParen | Tok::RBracket
+        )
+    }
+
     /// How the token reads in an error message.
     pub fn describe(&self) -> String {
         match self {
@@ -83,6 +125,8 @@ impl Tok {
             Tok::Not => "`¬`".into(),
             Tok::Epsilon => "`ε`".into(),
             Tok::Cmp(op) => format!("`{}`", op.as_str()),
+            Tok::Arith(op) => format!("`{}`", op.as_str()),
+            Tok::Dot => "`.`".into(),
             Tok::Newline => "end of line".into(),
             Tok::Error(s) => format!("`{s}`"),
             Tok::Eof => "end of file".into(),
@@ -185,7 +229,9 @@ pub fn lex(text: &str) -> Vec<Token> {
                 }
             }
             c if c.is_ascii_digit()
-                || ((c == '-' || c == '+' || c == '.')
+                || (c == '.' && bytes.get(i + 1).is_some_and(u8::is_ascii_digit))
+                || ((c == '-' || c == '+')
+                    && !out.last().is_some_and(|t: &Token| t.tok.ends_value())
                     && bytes
                         .get(i + 1)
                         .is_some_and(|b| b.is_ascii_digit() || *b == b'.')) =>
@@ -212,6 +258,20 @@ pub fn lex(text: &str) -> Vec<Token> {
                     Err(_) => push(&mut out, Tok::Error(text[i..j].to_string()), i, j),
                 }
                 i = j;
+            }
+            '+' | '-' | '*' | '/' => {
+                let op = match c {
+                    '+' => ArithOp::Add,
+                    '-' => ArithOp::Sub,
+                    '*' => ArithOp::Mul,
+                    _ => ArithOp::Div,
+                };
+                push(&mut out, Tok::Arith(op), i, i + 1);
+                i += 1;
+            }
+            '.' => {
+                push(&mut out, Tok::Dot, i, i + 1);
+                i += 1;
             }
             c if c.is_ascii_alphabetic() => {
                 let mut j = i + 1;

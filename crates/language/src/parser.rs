@@ -3,7 +3,7 @@
 
 use crate::ast::*;
 use crate::diagnostic::Diagnostic;
-use crate::lexer::{Tok, Token, lex};
+use crate::lexer::{ArithOp, Tok, Token, lex};
 use crate::span::Span;
 
 /// Nesting deeper than this is refused, so that no later recursive pass can
@@ -330,10 +330,19 @@ impl Parser {
             }
             "timeout" => {
                 self.bump();
+                // A sign after the keyword is the number's (the lexer cannot tell `timeout -4`
+                // from `z -4`): the resolver then says what is wrong with a negative timeout.
+                let sign = match *self.peek() {
+                    Tok::Arith(ArithOp::Sub) if matches!(self.peek_at(1), Tok::Number(_)) => {
+                        self.bump();
+                        -1.0
+                    }
+                    _ => 1.0,
+                };
                 match *self.peek() {
                     Tok::Number(n) => {
                         self.bump();
-                        FieldKind::Timeout(n)
+                        FieldKind::Timeout(sign * n)
                     }
                     _ => return Err(self.error_here("a number of seconds")),
                 }
@@ -400,8 +409,72 @@ impl Parser {
         }
     }
 
+    // value := term (('+' | '-') term)*      (left-associative)
+    // term  := unary (('*' | '/') unary)*
+    // unary := ('-' | '+') unary | primary
     fn value(&mut self) -> PResult<Value> {
+        self.enter()?;
+        let mut lhs = self.term()?;
+        while let Tok::Arith(op @ (ArithOp::Add | ArithOp::Sub)) = *self.peek() {
+            self.bump();
+            let rhs = self.term()?;
+            lhs = binary(op, lhs, rhs);
+        }
+        self.leave();
+        Ok(lhs)
+    }
+
+    fn term(&mut self) -> PResult<Value> {
+        let mut lhs = self.unary_value()?;
+        while let Tok::Arith(op @ (ArithOp::Mul | ArithOp::Div)) = *self.peek() {
+            self.bump();
+            let rhs = self.unary_value()?;
+            lhs = binary(op, lhs, rhs);
+        }
+        Ok(lhs)
+    }
+
+    fn unary_value(&mut self) -> PResult<Value> {
+        let Tok::Arith(op @ (ArithOp::Add | ArithOp::Sub)) = *self.peek() else {
+            return self.primary();
+        };
+        self.enter()?;
+        let start = self.bump().span;
+        let inner = self.unary_value()?;
+        self.leave();
+        let span = start.to(inner.span());
+        Ok(match (op, inner) {
+            (ArithOp::Add, v) => v,
+            // `- 10` is the number -10, so that arguments written so stay numbers.
+            (_, Value::Number(n, _)) => Value::Number(-n, span),
+            (_, v) => Value::Neg(Box::new(v), span),
+        })
+    }
+
+    fn primary(&mut self) -> PResult<Value> {
         match self.peek().clone() {
+            Tok::LParen => {
+                self.enter()?;
+                let start = self.bump().span;
+                self.skip_newlines();
+                let inner = self.value()?;
+                self.skip_newlines();
+                let end = self.expect(Tok::RParen, "`)`")?;
+                self.leave();
+                // The parentheses belong to the value's place, not to its meaning.
+                Ok(with_span(inner, start.to(end)))
+            }
+            Tok::Ident(_) if *self.peek_at(1) == Tok::Dot => {
+                let object = self.name("an object")?;
+                self.bump();
+                let field = self.name("a signal of the object, as in `peg.z`")?;
+                let span = object.span.to(field.span);
+                Ok(Value::Field {
+                    object,
+                    field,
+                    span,
+                })
+            }
             Tok::Number(n) => Ok(Value::Number(n, self.bump().span)),
             Tok::Str(s) => Ok(Value::Str(s, self.bump().span)),
             Tok::LBracket => {
@@ -435,6 +508,26 @@ impl Parser {
                 }
             }
             _ => Err(self.error_here("a value (number, string, name, list or call)")),
+        }
+    }
+
+    /// Whether the `(` here opens a value rather than a predicate: its matching `)` is
+    /// followed by a comparison or an arithmetic operator, as in `(x - 0.3) * 2 < 1`.
+    fn paren_opens_value(&self) -> bool {
+        let close = self.toks[self.pos..]
+            .iter()
+            .scan(0usize, |d, t| {
+                match t.tok {
+                    Tok::LParen => *d += 1,
+                    Tok::RParen => *d -= 1,
+                    _ => {}
+                }
+                Some(*d)
+            })
+            .position(|d| d == 0);
+        match close {
+            Some(i) => matches!(self.peek_at(i + 1), Tok::Cmp(_) | Tok::Arith(_)),
+            None => false,
         }
     }
 
@@ -482,7 +575,7 @@ impl Parser {
 
     fn atom(&mut self) -> PResult<Pred> {
         match self.peek().clone() {
-            Tok::LParen => {
+            Tok::LParen if !self.paren_opens_value() => {
                 self.bump();
                 self.skip_newlines();
                 let inner = self.pred()?;
@@ -516,7 +609,7 @@ impl Parser {
                     span,
                 })
             }
-            Tok::Ident(_) | Tok::Number(_) => {
+            Tok::Ident(_) | Tok::Number(_) | Tok::Arith(_) | Tok::LParen => {
                 let lhs = self.value()?;
                 if let Tok::Cmp(op) = *self.peek() {
                     self.bump();
@@ -529,10 +622,14 @@ impl Parser {
                     Value::Name(n) => Ok(Pred::Ref(n)),
                     other => {
                         let span = other.span();
+                        let what = match other {
+                            Value::Number(..) => "a number",
+                            _ => "a value",
+                        };
                         self.diags.push(Diagnostic::error(
                             "E0001",
                             span,
-                            "a number is not a predicate; compare it, as in `fz > 5`",
+                            format!("{what} is not a predicate; compare it, as in `fz > 5`"),
                         ));
                         Err(Bail)
                     }
@@ -819,4 +916,27 @@ impl Parser {
 enum AltEnd {
     Production,
     Paren,
+}
+
+fn binary(op: ArithOp, lhs: Value, rhs: Value) -> Value {
+    let span = lhs.span().to(rhs.span());
+    Value::Binary {
+        op,
+        lhs: Box::new(lhs),
+        rhs: Box::new(rhs),
+        span,
+    }
+}
+
+/// `v` with its place widened to `span` (the parentheses around it).
+fn with_span(v: Value, span: Span) -> Value {
+    match v {
+        Value::Number(n, _) => Value::Number(n, span),
+        Value::Str(t, _) => Value::Str(t, span),
+        Value::List(items, _) => Value::List(items, span),
+        Value::Neg(inner, _) => Value::Neg(inner, span),
+        Value::Binary { op, lhs, rhs, .. } => Value::Binary { op, lhs, rhs, span },
+        // Names, calls and fields keep their own place: the span of a name is its text.
+        other => other,
+    }
 }

@@ -543,6 +543,8 @@ impl Recorder for McapRecorder {
                 kind: event.kind.as_str().to_owned(),
                 subject: event.subject.clone(),
                 detail: event.detail.clone(),
+                decided_by: event.decided_by.clone(),
+                margin: event.margin.unwrap_or(0.0),
             },
         )?;
         let level = if event.kind.is_failure() {

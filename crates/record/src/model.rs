@@ -152,6 +152,12 @@ pub struct EventRecord {
     pub time_secs: f64,
     /// Optional human explanation (which predicate flipped, by how much).
     pub detail: String,
+    /// For a goal, invariant or condition event: the sub-predicate that decided it, as the
+    /// program writes it (`abs(fx) < 6`); empty for other events.
+    pub decided_by: String,
+    /// That sub-predicate's margin at the event, in its own units (positive when it holds);
+    /// `None` when `decided_by` is empty.
+    pub margin: Option<f64>,
 }
 
 /// What a servo commanded this tick.

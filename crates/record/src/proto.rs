@@ -141,6 +141,9 @@ mod tests {
                     kind: "invariant_broken".into(),
                     subject: "Q".into(),
                     detail: "abs(fx) < 5: margin -0.3".into(),
+                    // Fields added later (empty, zero) encode to nothing: old bytes.
+                    decided_by: String::new(),
+                    margin: 0.0,
                 }
                 .encode_to_vec(),
                 "08ac061196438b6ce7fbe93f1a05c2ac495f512210696e76617269616e745f62726f6b656e2a0151321861627328667829203c20353a206d617267696e202d302e33",

@@ -172,6 +172,8 @@ impl Reading<'_> {
             tick: event.tick,
             time_secs: event.time_secs,
             detail: event.detail,
+            margin: (!event.decided_by.is_empty()).then_some(event.margin),
+            decided_by: event.decided_by,
         })
     }
 }

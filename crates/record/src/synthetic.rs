@@ -164,6 +164,8 @@ pub fn events(tick: u64, dt_secs: f64) -> Vec<EventRecord> {
         tick,
         time_secs: tick as f64 * dt_secs,
         detail: detail.to_owned(),
+        decided_by: String::new(),
+        margin: None,
     };
     match tick {
         0 => vec![event("C_Approach", EventKind::Start, "Approach", "")],
@@ -174,12 +176,16 @@ pub fn events(tick: u64, dt_secs: f64) -> Vec<EventRecord> {
             "margin 0.2 N",
         )],
         20 => vec![event("G_Approach", EventKind::Goal, "Approach", "")],
-        30 => vec![event(
-            "¬I_Press",
-            EventKind::InvariantBroken,
-            "Press",
-            "force above 20 N",
-        )],
+        30 => vec![EventRecord {
+            decided_by: "f < 20".to_owned(),
+            margin: Some(-0.5),
+            ..event(
+                "¬I_Press",
+                EventKind::InvariantBroken,
+                "Press",
+                "f < 20 broke: f = 20.5 N (margin -0.5)",
+            )
+        }],
         _ => Vec::new(),
     }
 }

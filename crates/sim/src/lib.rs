@@ -101,6 +101,7 @@ mod convert;
 mod error;
 mod geometry;
 pub mod kinematics;
+mod nominal;
 mod robot;
 mod sensing;
 mod sim;
@@ -115,8 +116,9 @@ pub use control::{
 pub use error::SimError;
 pub use geometry::{BodyGeometry, BodyKind, ShapeGeometry, ShapeKind};
 pub use nalgebra;
+pub use nominal::SurfacePoint;
 pub use robot::{DEFAULT_MAX_VELOCITY, JOINT_ARMATURE};
-pub use sensing::{FingerContact, ToolContact, Wrench};
+pub use sensing::{FingerContact, ObjectContact, ToolContact, Wrench};
 pub use sim::{DYNAMIC_CONTACT_FREQUENCY_HZ, Sim};
 pub use spec::{
     DEFAULT_FRICTION, DEFAULT_SOLVER_ITERATIONS, InitialJoints, ObjectSpec, RobotSpec, SensorSpec,

@@ -360,6 +360,14 @@ impl Sim {
         )
     }
 
+    /// The direction the gripper's fingers move along, world frame (the first finger joint's
+    /// axis), if there is a gripper.
+    pub fn gripper_axis_world(&self) -> Option<Vector3<f64>> {
+        let finger = self.robot.joints.iter().find(|j| j.is_finger)?;
+        let frame = self.body_pose(finger.child_body) * finger.frame_in_child;
+        Some(frame.rotation * Vector3::x())
+    }
+
     /// The distance between the fingers (sum of the finger joint positions), if there is a gripper.
     pub fn gripper_width(&self) -> Option<f64> {
         let q = self.joint_positions();

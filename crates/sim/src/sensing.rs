@@ -8,6 +8,8 @@ use rapier3d::geometry::ColliderHandle;
 use rapier3d::pipeline::PhysicsWorld;
 
 use crate::convert::vec_to_na;
+use crate::error::SimError;
+use crate::geometry::BodyKind;
 use crate::sim::Sim;
 use crate::spec::SensorSpec;
 
@@ -68,6 +70,17 @@ pub struct ToolContact {
     pub normal_force_n: f64,
     /// Force-weighted contact normal, pointing from the object into the tool (world frame).
     pub normal_world: Vector3<f64>,
+}
+
+/// A named thing touching a named object (a held peg touching the hole's bottom).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ObjectContact {
+    /// The other object's name, or the robot link's name.
+    pub other: String,
+    /// Whether the other body is a robot link (a finger holding the object) or an object.
+    pub other_kind: BodyKind,
+    /// Sum of the normal contact forces, N (always ≥ 0).
+    pub normal_force_n: f64,
 }
 
 /// A named thing touching one gripper finger.
@@ -187,6 +200,37 @@ impl Sim {
     /// What touches each gripper finger after the last step (empty without a gripper).
     pub fn finger_contacts(&self) -> Vec<FingerContact> {
         self.sensors.finger_contacts.clone()
+    }
+
+    /// What touches a named object after the last step, one entry per other body (objects and
+    /// robot links), sorted by name: the solver's normal forces, which no sensor of a real cell
+    /// measures. Read on demand, so a run that asks for none pays nothing.
+    pub fn object_contacts(&self, object: &str) -> Result<Vec<ObjectContact>, SimError> {
+        let ours = self.object_collider(object)?;
+        let inv_dt = 1.0 / self.dt_secs;
+        let mut per_other: BTreeMap<&str, f64> = BTreeMap::new();
+        for_each_contact(
+            &self.world,
+            ours,
+            &HashSet::new(),
+            |other, _, normal_impulse, _, _| {
+                let name = self.collider_names.get(&other).map_or("?", String::as_str);
+                *per_other.entry(name).or_insert(0.0) += normal_impulse * inv_dt;
+            },
+        );
+        Ok(per_other
+            .into_iter()
+            .filter(|(_, f)| *f > 0.0)
+            .map(|(other, normal_force_n)| ObjectContact {
+                other_kind: if self.objects.contains_key(other) {
+                    BodyKind::Object
+                } else {
+                    BodyKind::Link
+                },
+                other: other.to_string(),
+                normal_force_n,
+            })
+            .collect())
     }
 
     /// Replaces the sensor's constant offset `[fx, fy, fz, tx, ty, tz]` (sensor frame).

@@ -231,7 +231,7 @@ impl Sim {
         Ok(true)
     }
 
-    fn object_collider(&self, object: &str) -> Result<ColliderHandle, SimError> {
+    pub(crate) fn object_collider(&self, object: &str) -> Result<ColliderHandle, SimError> {
         self.objects
             .get(object)
             .map(|o| o.collider)

@@ -99,7 +99,16 @@ pub fn program_error(
 
 /// Load a scenario, turning every problem into a message with its place.
 pub fn load_scenario(path: &Path, color: bool) -> Result<taskgram_exec::Scenario, InputError> {
-    taskgram_exec::Scenario::load(path).map_err(|e| scenario_error(e, color))
+    load_scenario_with(path, taskgram_exec::LoadOptions::default(), color)
+}
+
+/// [`load_scenario`] with options beyond the file's (`--sensed`).
+pub fn load_scenario_with(
+    path: &Path,
+    options: taskgram_exec::LoadOptions,
+    color: bool,
+) -> Result<taskgram_exec::Scenario, InputError> {
+    taskgram_exec::Scenario::load_with(path, options).map_err(|e| scenario_error(e, color))
 }
 
 /// Load a scenario from its text (a point of a sweep); `path` places it,

@@ -121,6 +121,12 @@ Exit status: 0 when the trace is a member, matches the expectation and every rec
         /// 1 records every tick. Trace events are always recorded, at the tick they happen.
         #[arg(long, value_name = "N", default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..))]
         log_every: u64,
+        /// Evaluate goals, invariants and conditions only from what a real robot senses (the
+        /// wrist F/T sensor as biased, noisy and filtered as the scenario says, the joints,
+        /// the gripper, the cell's nominal model), whatever the scenario's `[monitors] mode`:
+        /// oracle predicates are refused with their sensed alternative.
+        #[arg(long)]
+        sensed: bool,
     },
     /// The realized trace recovered from an MCAP recording alone.
     #[command(
@@ -311,8 +317,12 @@ fn run(command: Command, color: bool) -> Result<i32, InputError> {
             rrd,
             spawn,
             log_every,
+            sensed,
         } => {
-            let sc = taskgram::input::load_scenario(&scenario, color)?;
+            let options = taskgram_exec::LoadOptions {
+                monitors: sensed.then_some(taskgram_exec::vocab::MonitorMode::Sensed),
+            };
+            let sc = taskgram::input::load_scenario_with(&scenario, options, color)?;
             let _ = write!(
                 err,
                 "{}",
@@ -369,6 +379,12 @@ fn run(command: Command, color: bool) -> Result<i32, InputError> {
         Command::Analyse { file, format } => {
             let loaded = load_program(&file, color)?;
             let _ = write!(err, "{}", loaded.warnings(color));
+            let levels = analyse::level_warnings(&loaded);
+            let _ = write!(
+                err,
+                "{}",
+                taskgram_language::render_all(&levels, &loaded.source, color)
+            );
             analyse::run(&loaded, format, &mut out).map_err(io)?;
             exit::OK
         }

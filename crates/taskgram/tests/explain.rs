@@ -158,12 +158,17 @@ fn example(text: &str) -> Option<&str> {
     Some(&text[start..start + len])
 }
 
-/// The codes a program gets: from the analyser, or with the scenario's world
-/// (figure 1's table and wall) from the executor's vocabulary.
-fn codes_of_program(text: &str, with_world: bool) -> Vec<String> {
+/// The codes a program gets: from the analyser (with `analyse`'s level
+/// check), or with the scenario's world (figure 1's table and wall) from the
+/// executor's vocabulary, its monitors sensed when `sensed`.
+fn codes_of_program(text: &str, with_world: bool, sensed: bool) -> Vec<String> {
     let diagnostics = match taskgram_traces::analyse_source(text) {
         Err(diagnostics) => diagnostics,
-        Ok((_, analysis)) if !with_world => analysis.diagnostics,
+        Ok((program, analysis)) if !with_world => {
+            let mut d = analysis.diagnostics;
+            d.extend(taskgram_exec::vocab::usage::level_warnings(&program));
+            d
+        }
         Ok(_) => {
             let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
             let dir = tempfile::tempdir().unwrap();
@@ -178,7 +183,10 @@ fn codes_of_program(text: &str, with_world: bool) -> Vec<String> {
             );
             std::fs::write(dir.path().join("example.task"), text).unwrap();
             std::fs::write(dir.path().join("example.toml"), scenario).unwrap();
-            match taskgram_exec::Scenario::load(&dir.path().join("example.toml")) {
+            let options = taskgram_exec::LoadOptions {
+                monitors: sensed.then_some(taskgram_exec::vocab::MonitorMode::Sensed),
+            };
+            match taskgram_exec::Scenario::load_with(&dir.path().join("example.toml"), options) {
                 Err(taskgram_exec::LoadError::Diagnostics { diagnostics, .. }) => diagnostics,
                 Err(e) => panic!("{e}"),
                 Ok(_) => Vec::new(),
@@ -203,7 +211,8 @@ fn every_program_example_gets_its_code() {
             continue;
         }
         let text = example(d.text).unwrap_or_else(|| panic!("{} has no example", d.code));
-        let got = codes_of_program(text, with_world);
+        // E0360 is the refusal of sensed monitors: its example runs in sensed mode.
+        let got = codes_of_program(text, with_world, d.code == "E0360");
         assert!(
             got.iter().any(|c| c == d.code),
             "the example of {} gets {got:?}:\n{text}",

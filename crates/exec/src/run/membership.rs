@@ -171,6 +171,7 @@ mod tests {
             tick,
             time_secs: tick as f64 * 1e-3,
             detail: String::new(),
+            decided_by: None,
         }
     }
 

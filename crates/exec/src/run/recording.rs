@@ -65,6 +65,8 @@ impl Recording {
             label: String::new(),
             kind: EventKind::Timeout,
             detail: format!("`{subject}` ran past its limit of {after_secs} s"),
+            decided_by: String::new(),
+            margin: None,
             subject,
             tick: sim.tick(),
             time_secs: sim.time_secs(),
@@ -116,6 +118,12 @@ fn event_record(e: &TraceEvent) -> rec::EventRecord {
         tick: e.tick,
         time_secs: e.time_secs,
         detail: e.detail.clone(),
+        decided_by: e
+            .decided_by
+            .as_ref()
+            .map(|d| d.predicate.clone())
+            .unwrap_or_default(),
+        margin: e.decided_by.as_ref().map(|d| d.margin),
     }
 }
 

@@ -37,6 +37,8 @@ pub(crate) fn value_kind(v: &Value) -> &'static str {
         Value::Name(_) => "a name",
         Value::List(..) => "a list",
         Value::Call(_) => "a call",
+        Value::Binary { .. } | Value::Neg(..) => "an expression",
+        Value::Field { .. } => "a signal of an object",
     }
 }
 
@@ -150,6 +152,25 @@ impl<'c> Binder<'c> {
 
     /// A number parameter, within its range; its default when absent.
     pub(crate) fn number(&mut self, key: &str, diags: &mut Vec<Diagnostic>) -> f64 {
+        match self.number_if_given(key, diags) {
+            Some(n) => n,
+            None => match self.param(key).default {
+                ParamDefault::Number(d) => d,
+                _ => {
+                    self.missing(key, diags);
+                    0.0
+                }
+            },
+        }
+    }
+
+    /// A number parameter whose absence the compiler interprets (its default is
+    /// [`ParamDefault::Absent`]): `None` when it is not given.
+    pub(crate) fn number_if_given(
+        &mut self,
+        key: &str,
+        diags: &mut Vec<Diagnostic>,
+    ) -> Option<f64> {
         let p = self.param(key);
         let ParamKind::Number(range) = p.kind else {
             panic!(
@@ -157,16 +178,8 @@ impl<'c> Binder<'c> {
                 self.what
             )
         };
-        let Some(a) = self.arg(key) else {
-            return match p.default {
-                ParamDefault::Number(d) => d,
-                _ => {
-                    self.missing(key, diags);
-                    0.0
-                }
-            };
-        };
-        match &a.value {
+        let a = self.arg(key)?;
+        Some(match &a.value {
             Value::Number(n, span) => {
                 let positive = range == Range::Positive;
                 if !n.is_finite() || (positive && *n <= 0.0) {
@@ -201,6 +214,33 @@ impl<'c> Binder<'c> {
                     ),
                 ));
                 0.0
+            }
+        })
+    }
+
+    /// A `true`/`false` parameter, with the place of the argument when it was given.
+    pub(crate) fn flag(&mut self, key: &str, diags: &mut Vec<Diagnostic>) -> (bool, Option<Span>) {
+        let p = self.param(key);
+        debug_assert_eq!(p.kind, ParamKind::Bool);
+        let default = matches!(p.default, ParamDefault::Bool(true));
+        let Some(a) = self.arg(key) else {
+            return (default, None);
+        };
+        match &a.value {
+            Value::Name(n) if n.text == "true" || n.text == "false" => {
+                (n.text == "true", Some(a.span))
+            }
+            v => {
+                diags.push(Diagnostic::error(
+                    "E0314",
+                    v.span(),
+                    format!(
+                        "`{key}` of {} must be `true` or `false`, not {}",
+                        self.what,
+                        value_kind(v)
+                    ),
+                ));
+                (default, Some(a.span))
             }
         }
     }

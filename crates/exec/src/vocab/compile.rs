@@ -1,25 +1,86 @@
 //! The compiler: each task's `control` into a [`Strategy`], its `goal` and
 //! `invariant` and every condition into [`CPred`]s. Names are looked up in the
 //! table ([`super::table`]), arguments bound by [`super::bind`], objects checked
-//! against the world.
+//! against the cell. In sensed mode the predicates that have a sensed form compile to
+//! it and those that read only the simulator's truth are refused.
 
 use super::bind::{Binder, did_you_mean, or_list};
-use super::ir::{AXIS_NAMES, AxisLaw, CPred, Expr, Plans, Strategy, TaskFrame, TaskPlan};
-use super::table::{self, FunctionId, LawDef, LawId, PredicateDef, PredicateId, StrategyId};
-use std::collections::BTreeSet;
+use super::ir::{
+    AXIS_NAMES, AxisLaw, Body, CPred, Channel, Expr, Leaf, Measure, MonitorMode, Plans, Signal,
+    Strategy, TaskFrame, TaskPlan,
+};
+use super::table::{
+    self, DEFAULT_DWELL_SECS, FunctionId, Knowledge, LawDef, LawId, PredicateDef, PredicateId,
+    SENSED_CONTACT_FLOOR_N, StrategyId,
+};
+use std::collections::{BTreeMap, BTreeSet};
 use taskgram_language::ast::{Call, Name, Pred, Value};
+use taskgram_language::lexer::ArithOp;
 use taskgram_language::{Diagnostic, Program, Span, TaskKind};
+use taskgram_sim::{ObjectSpec, WorldSpec};
 
-/// Compile every task's control, goal and invariant and every condition.
-/// `objects` are the names a predicate may refer to. Every problem is a
-/// diagnostic with its place in the program.
-pub fn compile(program: &Program, objects: &BTreeSet<String>) -> Result<Plans, Vec<Diagnostic>> {
+/// What the compiler knows of the cell a program runs in: its objects as the cell's model
+/// has them (nominal shapes and poses), how the monitors read the world, and the wrist
+/// sensor's low-pass (which oracle contact forces share).
+#[derive(Debug, Clone, Default)]
+pub struct Cell {
+    pub objects: BTreeMap<String, ObjectSpec>,
+    pub mode: MonitorMode,
+    pub wrist_lowpass_hz: Option<f64>,
+}
+
+impl Cell {
+    /// The world's objects, and those `added` later (by faults), as the model of the cell.
+    pub fn of_world<'a>(
+        world: &'a WorldSpec,
+        added: impl IntoIterator<Item = &'a ObjectSpec>,
+        mode: MonitorMode,
+    ) -> Cell {
+        let objects = world
+            .objects
+            .iter()
+            .chain(added)
+            .map(|o| (o.name.clone(), o.clone()))
+            .collect();
+        Cell {
+            objects,
+            mode,
+            wrist_lowpass_hz: world.sensor.lowpass_hz,
+        }
+    }
+
+    /// A cell of unit boxes at the origin with these names, oracle mode: for checking a
+    /// program's names when the shapes do not matter.
+    pub fn of_names<'a>(names: impl IntoIterator<Item = &'a str>) -> Cell {
+        Cell {
+            objects: names
+                .into_iter()
+                .map(|n| {
+                    (
+                        n.to_string(),
+                        ObjectSpec::fixed_box(n, [1.0, 1.0, 1.0], [0.0, 0.0, 0.0]),
+                    )
+                })
+                .collect(),
+            ..Cell::default()
+        }
+    }
+
+    fn names(&self) -> BTreeSet<&str> {
+        self.objects.keys().map(String::as_str).collect()
+    }
+}
+
+/// Compile every task's control, goal and invariant and every condition for `cell`. Every
+/// problem is a diagnostic with its place in the program.
+pub fn compile(program: &Program, cell: &Cell) -> Result<Plans, Vec<Diagnostic>> {
     let mut c = Compiler {
         program,
-        objects,
+        cell,
         diags: Vec::new(),
         slots: 0,
         depth: 0,
+        channels: Vec::new(),
     };
     let mut tasks = Vec::new();
     for t in &program.tasks {
@@ -74,7 +135,12 @@ pub fn compile(program: &Program, objects: &BTreeSet<String>) -> Result<Plans, V
         });
     }
     if c.diags.is_empty() {
-        Ok(Plans { tasks, conditions })
+        Ok(Plans {
+            tasks,
+            conditions,
+            channels: c.channels,
+            mode: cell.mode,
+        })
     } else {
         Err(c.diags)
     }
@@ -82,8 +148,10 @@ pub fn compile(program: &Program, objects: &BTreeSet<String>) -> Result<Plans, V
 
 struct Compiler<'a> {
     program: &'a Program,
-    objects: &'a BTreeSet<String>,
+    cell: &'a Cell,
     diags: Vec<Diagnostic>,
+    /// The contact forces the predicates read, each once.
+    channels: Vec<Channel>,
     /// State slots handed out in the predicate being compiled.
     slots: usize,
     /// How deep references between predicates go.
@@ -126,15 +194,77 @@ impl Compiler<'_> {
 
     /// An object of the world (or `any`).
     fn object(&mut self, name: &str, span: Span) -> String {
-        if name != "any" && !self.objects.contains(name) {
+        if name != "any" && !self.cell.objects.contains_key(name) {
             let d = Diagnostic::error("E0320", span, format!("unknown object `{name}`"))
                 .with_label("no object of this name in the scenario's world");
-            let known: Vec<&str> = self.objects.iter().map(String::as_str).collect();
+            let known: Vec<&str> = self.cell.names().into_iter().collect();
             let d = did_you_mean(d, name, known.iter().copied())
                 .with_note(format!("objects: {}", known.join(", ")));
             self.diags.push(d);
         }
         name.to_string()
+    }
+
+    /// The index of a channel, added once.
+    fn channel(&mut self, measure: Measure, filter_hz: Option<f64>) -> usize {
+        let ch = Channel { measure, filter_hz };
+        match self.channels.iter().position(|c| *c == ch) {
+            Some(i) => i,
+            None => {
+                self.channels.push(ch);
+                self.channels.len() - 1
+            }
+        }
+    }
+
+    /// In sensed mode, refuses what only the simulator knows (`what`, at `span`), with the
+    /// sensed alternative. Returns whether the run may read it.
+    fn oracle_allowed(&mut self, span: Span, what: &str, alternative: &str) -> bool {
+        if self.cell.mode == MonitorMode::Oracle {
+            return true;
+        }
+        self.diags.push(
+            Diagnostic::error(
+                "E0360",
+                span,
+                format!("{what} reads the simulator's truth, which sensed monitors cannot use"),
+            )
+            .with_label("not computable on a real robot")
+            .with_note(format!("sensed alternative: {alternative}")),
+        );
+        false
+    }
+
+    /// The cell model's shape of an object the program named (already checked to exist).
+    fn nominal(&self, object: &str) -> Option<Box<ObjectSpec>> {
+        self.cell.objects.get(object).cloned().map(Box::new)
+    }
+
+    /// What a force predicate's `filter_hz`, `raw` and `dwell` say, with the mode's defaults:
+    /// (filter, raw, dwell). In sensed mode `raw` is refused: there is no unfiltered force.
+    fn force_options(&mut self, a: &mut Binder<'_>, with_dwell: bool) -> (Option<f64>, bool, f64) {
+        let filter_hz = a.number_if_given("filter_hz", &mut self.diags);
+        let (raw, raw_span) = a.flag("raw", &mut self.diags);
+        if raw && let Some(span) = raw_span {
+            self.oracle_allowed(
+                span,
+                "`raw = true`",
+                "none: the wrist sensor's filter is part of what a real robot reads; give `dwell = 0` to count every tick",
+            );
+        }
+        // A value (`contact_force`) has no dwell: only the predicates count ticks.
+        let dwell = if with_dwell {
+            a.number_if_given("dwell", &mut self.diags)
+        } else {
+            None
+        }
+        .unwrap_or(if raw { 0.0 } else { DEFAULT_DWELL_SECS });
+        let filter = match self.cell.mode {
+            _ if raw => None,
+            MonitorMode::Oracle => filter_hz.or(self.cell.wrist_lowpass_hz),
+            MonitorMode::Sensed => filter_hz,
+        };
+        (filter, raw, dwell)
     }
 
     /// An object parameter, looked up in the world.
@@ -272,73 +402,36 @@ impl Compiler<'_> {
     fn expr(&mut self, v: &Value) -> Expr {
         match v {
             Value::Number(n, _) => Expr::Const(*n),
+            Value::Neg(a, _) => Expr::Neg(Box::new(self.expr(a))),
+            Value::Binary { op, lhs, rhs, .. } => {
+                Expr::Arith(*op, Box::new(self.expr(lhs)), Box::new(self.expr(rhs)))
+            }
             Value::Name(n) => match table::signal(&n.text) {
                 Some(s) => Expr::Signal(s.signal),
                 None => {
                     let names = || table::SIGNALS.iter().map(|s| s.name);
-                    let d =
+                    let mut d =
                         Diagnostic::error("E0330", n.span, format!("unknown signal `{}`", n.text))
                             .with_note(format!(
                                 "signals: {}",
                                 names().collect::<Vec<_>>().join(", ")
                             ));
+                    if self.cell.objects.contains_key(&n.text) {
+                        d = d.with_note(format!(
+                            "`{0}` is an object: name one of its signals, as in `{0}.z`",
+                            n.text
+                        ));
+                    }
                     self.diags.push(did_you_mean(d, &n.text, names()));
                     Expr::Const(0.0)
                 }
             },
-            Value::Call(c) => {
-                let Some(def) = table::function(&c.name.text) else {
-                    let usage: Vec<String> = table::FUNCTIONS
-                        .iter()
-                        .map(|f| {
-                            let params: Vec<&str> = f
-                                .params
-                                .iter()
-                                .map(|p| match p.kind {
-                                    table::ParamKind::Object => "OBJ",
-                                    _ => "...",
-                                })
-                                .collect();
-                            format!("{}({})", f.name, params.join(", "))
-                        })
-                        .collect();
-                    self.err(
-                        "E0331",
-                        c.name.span,
-                        format!(
-                            "unknown function `{}`; use {}",
-                            c.name.text,
-                            or_list(&usage)
-                        ),
-                    );
-                    return Expr::Const(0.0);
-                };
-                match def.id {
-                    // One value, by position: `abs(fx)`.
-                    FunctionId::Abs => match c.args.as_slice() {
-                        [a] if a.key.is_none() => Expr::Abs(Box::new(self.expr(&a.value))),
-                        _ => {
-                            self.err(
-                                "E0312",
-                                c.span,
-                                format!("`{}` takes one argument", def.name),
-                            );
-                            Expr::Const(0.0)
-                        }
-                    },
-                    FunctionId::Distance | FunctionId::ContactForce => {
-                        let what = format!("`{}`", def.name);
-                        let mut a = Binder::new(c, &what, def.params, &mut self.diags);
-                        let obj = self.object_arg(&mut a, "object").unwrap_or_default();
-                        a.finish(&mut self.diags);
-                        if def.id == FunctionId::Distance {
-                            Expr::Distance(obj)
-                        } else {
-                            Expr::ContactForce(obj)
-                        }
-                    }
-                }
-            }
+            Value::Field {
+                object,
+                field,
+                span,
+            } => self.object_signal(object, field, *span),
+            Value::Call(c) => self.function(c),
             other => {
                 let s = other.span();
                 self.err(
@@ -347,6 +440,131 @@ impl Compiler<'_> {
                     "expected a number, a signal or a function".into(),
                 );
                 Expr::Const(0.0)
+            }
+        }
+    }
+
+    /// `OBJ.FIELD`: a signal of a named object.
+    fn object_signal(&mut self, object: &Name, field: &Name, span: Span) -> Expr {
+        let obj = self.object(&object.text, object.span);
+        let Some(def) = table::object_signal(&field.text) else {
+            let fields = || {
+                table::SIGNALS
+                    .iter()
+                    .filter_map(|d| d.name.strip_prefix("OBJ."))
+            };
+            let d = Diagnostic::error(
+                "E0323",
+                field.span,
+                format!("`{}` is not a signal of an object", field.text),
+            )
+            .with_note(format!(
+                "an object's signals: {}",
+                fields()
+                    .map(|f| format!("`{}.{f}`", object.text))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ));
+            self.diags.push(did_you_mean(d, &field.text, fields()));
+            return Expr::Const(0.0);
+        };
+        if let Knowledge::Oracle { alternative } = def.knowledge {
+            self.oracle_allowed(
+                span,
+                &format!("`{}.{}`", object.text, field.text),
+                alternative,
+            );
+        }
+        match def.signal {
+            Signal::Object(signal) => Expr::Object {
+                object: obj,
+                signal,
+            },
+            // The table's `OBJ.` rows are all object signals (a test of the table checks it).
+            _ => Expr::Const(0.0),
+        }
+    }
+
+    fn function(&mut self, c: &Call) -> Expr {
+        let Some(def) = table::function(&c.name.text) else {
+            let usage: Vec<String> = table::FUNCTIONS
+                .iter()
+                .map(|f| {
+                    let params: Vec<&str> = f
+                        .params
+                        .iter()
+                        .filter(|p| p.default == table::ParamDefault::Required)
+                        .map(|p| match p.kind {
+                            table::ParamKind::Object => "OBJ",
+                            _ => "...",
+                        })
+                        .collect();
+                    format!("{}({})", f.name, params.join(", "))
+                })
+                .collect();
+            self.err(
+                "E0331",
+                c.name.span,
+                format!(
+                    "unknown function `{}`; use {}",
+                    c.name.text,
+                    or_list(&usage)
+                ),
+            );
+            return Expr::Const(0.0);
+        };
+        match def.id {
+            // One value, by position: `abs(fx)`, `start(z)`.
+            FunctionId::Abs | FunctionId::Start => match c.args.as_slice() {
+                [a] if a.key.is_none() => {
+                    let inner = Box::new(self.expr(&a.value));
+                    if def.id == FunctionId::Abs {
+                        Expr::Abs(inner)
+                    } else {
+                        Expr::Start {
+                            expr: inner,
+                            slot: self.slot(),
+                        }
+                    }
+                }
+                _ => {
+                    self.err(
+                        "E0312",
+                        c.span,
+                        format!("`{}` takes one argument", def.name),
+                    );
+                    Expr::Const(0.0)
+                }
+            },
+            FunctionId::Distance => {
+                let what = format!("`{}`", def.name);
+                let mut a = Binder::new(c, &what, def.params, &mut self.diags);
+                let obj = self.object_arg(&mut a, "object").unwrap_or_default();
+                a.finish(&mut self.diags);
+                if let Knowledge::Oracle { alternative } = def.knowledge {
+                    self.oracle_allowed(c.span, &format!("`{}`", def.name), alternative);
+                }
+                Expr::Distance(obj)
+            }
+            FunctionId::ContactForce => {
+                let what = format!("`{}`", def.name);
+                let mut a = Binder::new(c, &what, def.params, &mut self.diags);
+                let obj = self.object_arg(&mut a, "object").unwrap_or_default();
+                let (filter, raw, _) = self.force_options(&mut a, false);
+                a.finish(&mut self.diags);
+                let measure = match self.cell.mode {
+                    MonitorMode::Oracle => Measure::Contact {
+                        subject: Body::Tool,
+                        object: Some(obj.clone()),
+                    },
+                    MonitorMode::Sensed => Measure::Wrist {
+                        object: self.nominal(&obj),
+                    },
+                };
+                Expr::ContactForce {
+                    channel: self.channel(measure, filter),
+                    raw,
+                }
             }
         }
     }
@@ -367,11 +585,23 @@ impl Compiler<'_> {
             Pred::Not(a, _) => CPred::Not(Box::new(self.pred(a))),
             Pred::And(a, b, _) => CPred::And(Box::new(self.pred(a)), Box::new(self.pred(b))),
             Pred::Or(a, b, _) => CPred::Or(Box::new(self.pred(a)), Box::new(self.pred(b))),
-            Pred::Compare { lhs, op, rhs, .. } => CPred::Cmp {
-                lhs: self.expr(lhs),
-                op: *op,
-                rhs: self.expr(rhs),
-            },
+            Pred::Compare { lhs, op, rhs, .. } => {
+                // The side that is not a number is what the comparison reads.
+                let read = if matches!(lhs, Value::Number(..)) {
+                    rhs
+                } else {
+                    lhs
+                };
+                CPred::Cmp {
+                    lhs: self.expr(lhs),
+                    op: *op,
+                    rhs: self.expr(rhs),
+                    leaf: Leaf {
+                        text: p.to_string(),
+                        reads: Some((read.to_string(), unit_of(read))),
+                    },
+                }
+            }
             // `E against OBJ(force, dwell)`: the object after the name, the rest in parentheses.
             Pred::Against {
                 subject,
@@ -379,17 +609,25 @@ impl Compiler<'_> {
                 args,
                 span,
             } => {
-                if !matches!(subject.text.as_str(), "E" | "tool") {
-                    self.err(
+                let def = table::predicate("against").expect("`against` is in the table");
+                let subject_body = if matches!(subject.text.as_str(), "E" | "tool") {
+                    Some(Body::Tool)
+                } else if self.cell.objects.contains_key(&subject.text) {
+                    Some(Body::Object(subject.text.clone()))
+                } else {
+                    let known: Vec<&str> = self.cell.names().into_iter().collect();
+                    let d = Diagnostic::error(
                         "E0321",
                         subject.span,
                         format!(
-                            "`{}` cannot be against anything; the subject is the end effector, `E`",
+                            "`{}` cannot be against anything: it is neither the end effector nor an object",
                             subject.text
                         ),
-                    );
-                }
-                let def = table::predicate("against").expect("`against` is in the table");
+                    )
+                    .with_note("the subject is the end effector, `E`, or an object of the world (a held peg: `peg against hole_base`)");
+                    self.diags.push(did_you_mean(d, &subject.text, known));
+                    None
+                };
                 let call = Call {
                     name: subject.clone(),
                     args: args.clone(),
@@ -397,25 +635,79 @@ impl Compiler<'_> {
                 };
                 let what = format!("`{}`", def.name);
                 let mut a = Binder::new(&call, &what, &def.params[1..], &mut self.diags);
-                let object = self.object(&object.text, object.span);
-                let p = self.against(&mut a, object);
+                let target = self.object(&object.text, object.span);
+                let leaf = Leaf {
+                    text: p.to_string(),
+                    reads: Some(("force".into(), "N")),
+                };
+                let p = match subject_body {
+                    Some(Body::Object(s)) => {
+                        self.object_pair(&s, &target, subject.span.to(object.span));
+                        self.oracle_allowed(
+                            *span,
+                            &format!("`{s} against {target}`"),
+                            &oracle_alternative(table::OBJECT_CONTACTS, &target),
+                        );
+                        self.force(&mut a, Body::Object(s), Some(target), Some(1.0), leaf)
+                    }
+                    _ => self.force(&mut a, Body::Tool, Some(target), Some(1.0), leaf),
+                };
                 a.finish(&mut self.diags);
                 p
             }
-            Pred::Call(c) => self.pred_call(c),
+            Pred::Call(c) => self.pred_call(c, p),
             Pred::Ref(n) => self.reference(&n.text, n.span),
         };
         self.depth -= 1;
         out
     }
 
-    /// `against`'s threshold and dwell, once the object is known (written either way).
-    fn against(&mut self, a: &mut Binder<'_>, object: String) -> CPred {
-        CPred::Against {
-            object,
-            min_force_n: a.number("force", &mut self.diags),
-            dwell_secs: a.number("dwell", &mut self.diags),
+    /// `OBJ against OBJ2`, `contact(OBJ, OBJ2)`: two different objects.
+    fn object_pair(&mut self, a: &str, b: &str, place: Span) {
+        if a == b {
+            self.diags.push(
+                Diagnostic::error(
+                    "E0322",
+                    place,
+                    format!("`{a}` cannot touch itself"),
+                )
+                .with_label("the same object on both sides")
+                .with_note(format!(
+                    "name what `{a}` touches, as in `{a} against hole_base`, or the tool: `E against {a}`"
+                )),
+            );
+        }
+    }
+
+    /// A force predicate (`against`, `contact`) on a channel between `subject` and `object`:
+    /// its threshold (`force`, or `default_n` when not given), dwell, filter and `raw`, as the
+    /// mode measures them.
+    fn force(
+        &mut self,
+        a: &mut Binder<'_>,
+        subject: Body,
+        object: Option<String>,
+        default_n: Option<f64>,
+        leaf: Leaf,
+    ) -> CPred {
+        let given = a.number_if_given("force", &mut self.diags);
+        let (filter, raw, dwell) = self.force_options(a, true);
+        let (measure, floor) = match (self.cell.mode, &subject) {
+            (MonitorMode::Sensed, Body::Tool) => (
+                Measure::Wrist {
+                    object: object.as_deref().and_then(|o| self.nominal(o)),
+                },
+                SENSED_CONTACT_FLOOR_N,
+            ),
+            _ => (Measure::Contact { subject, object }, 0.0),
+        };
+        CPred::Force {
+            channel: self.channel(measure, filter),
+            min_force_n: given.or(default_n).unwrap_or(floor),
+            dwell_secs: dwell,
+            raw,
             slot: self.slot(),
+            leaf,
         }
     }
 
@@ -452,7 +744,7 @@ impl Compiler<'_> {
                 text: name.to_string(),
                 span,
             });
-            return self.predicate(&call, def);
+            return self.predicate(&call, def, name.to_string());
         }
         let mut d = Diagnostic::error("E0332", span, format!("unknown predicate `{name}`"))
             .with_label("not a condition, `G_t`/`I_t`, or a predicate of the vocabulary");
@@ -465,9 +757,9 @@ impl Compiler<'_> {
         CPred::Const(false)
     }
 
-    fn pred_call(&mut self, c: &Call) -> CPred {
+    fn pred_call(&mut self, c: &Call, p: &Pred) -> CPred {
         match table::predicate(&c.name.text) {
-            Some(def) => self.predicate(c, def),
+            Some(def) => self.predicate(c, def, p.to_string()),
             None => {
                 let names = || table::PREDICATES.iter().map(|d| d.name);
                 let d = Diagnostic::error(
@@ -485,36 +777,135 @@ impl Compiler<'_> {
         }
     }
 
-    /// A predicate of the table, called by its name or an alias.
-    fn predicate(&mut self, c: &Call, def: &'static PredicateDef) -> CPred {
+    /// A predicate of the table, called by its name or an alias; `text` is how the program
+    /// wrote it.
+    fn predicate(&mut self, c: &Call, def: &'static PredicateDef, text: String) -> CPred {
         let what = format!("`{}`", c.name.text);
         let mut a = Binder::new(c, &what, def.params, &mut self.diags);
+        let leaf = |reads: Option<(&str, &'static str)>| Leaf {
+            text: text.clone(),
+            reads: reads.map(|(q, u)| (q.to_string(), u)),
+        };
         let p = match def.id {
             PredicateId::At => {
                 let t = a.numbers("target", &mut self.diags);
                 CPred::At {
                     target: [t[0], t[1], t[2]],
                     tol_m: a.number("tol", &mut self.diags),
+                    leaf: leaf(Some(("distance", "m"))),
                 }
             }
-            PredicateId::Contact => CPred::Contact {
-                object: self.object_arg(&mut a, "object").filter(|o| o != "any"),
-            },
-            PredicateId::PathClear => CPred::PathClear {
-                object: self.object_arg(&mut a, "object").unwrap_or_default(),
-            },
-            PredicateId::Holding => CPred::Holding {
-                object: self.object_arg(&mut a, "object").unwrap_or_default(),
-                min_force_n: a.number("force", &mut self.diags),
-                max_slip_m: a.number("slip", &mut self.diags),
-                slot: self.slot(),
-            },
+            PredicateId::Contact => {
+                let object = self.object_arg(&mut a, "object").filter(|o| o != "any");
+                let other = self.object_arg(&mut a, "other");
+                let leaf = leaf(Some(("force", "N")));
+                match (object, other) {
+                    (Some(o), Some(other)) => {
+                        self.object_pair(&o, &other, c.span);
+                        self.oracle_allowed(
+                            c.span,
+                            &format!("`contact({o}, {other})`"),
+                            &oracle_alternative(table::OBJECT_CONTACTS, &other),
+                        );
+                        let other = (other != "any").then_some(other);
+                        self.force(&mut a, Body::Object(o), other, None, leaf)
+                    }
+                    (None, Some(_)) => {
+                        self.err(
+                            "E0322",
+                            c.span,
+                            "`contact(any, OBJ)`: name the object that touches, as in `contact(peg, hole_base)`".into(),
+                        );
+                        CPred::Const(false)
+                    }
+                    (object, None) => self.force(&mut a, Body::Tool, object, None, leaf),
+                }
+            }
+            PredicateId::PathClear => {
+                let object = self.object_arg(&mut a, "object").unwrap_or_default();
+                if let Knowledge::Oracle { alternative } = def.knowledge {
+                    self.oracle_allowed(c.span, &format!("`{}`", def.name), alternative);
+                }
+                CPred::PathClear {
+                    object,
+                    leaf: leaf(None),
+                }
+            }
+            PredicateId::Holding => {
+                let object = self.object_arg(&mut a, "object").unwrap_or_default();
+                let min_force_n = a.number("force", &mut self.diags);
+                let max_slip_m = a.number("slip", &mut self.diags);
+                let width_tol_m = a.number("width_tol", &mut self.diags);
+                match (self.cell.mode, self.nominal(&object)) {
+                    (MonitorMode::Sensed, Some(spec)) => CPred::GripSensed {
+                        object: spec,
+                        width_tol_m,
+                        min_force_n,
+                        leaf: leaf(Some(("gripper_force", "N"))),
+                    },
+                    _ => CPred::Holding {
+                        object,
+                        min_force_n,
+                        max_slip_m,
+                        slot: self.slot(),
+                        leaf: leaf(Some(("weakest finger force", "N"))),
+                    },
+                }
+            }
             PredicateId::Against => {
                 let object = self.object_arg(&mut a, "object").unwrap_or_default();
-                self.against(&mut a, object)
+                self.force(
+                    &mut a,
+                    Body::Tool,
+                    Some(object),
+                    Some(1.0),
+                    leaf(Some(("force", "N"))),
+                )
             }
         };
         a.finish(&mut self.diags);
         p
+    }
+}
+
+/// A row's sensed alternative, with `OBJ` replaced by the object the program named.
+fn oracle_alternative(k: Knowledge, object: &str) -> String {
+    match k {
+        Knowledge::Oracle { alternative } => alternative.replace("OBJ", object),
+        Knowledge::SensedForm(s) => s.replace("OBJ", object),
+        Knowledge::Sensed => String::new(),
+    }
+}
+
+/// The unit of a value as far as the table says it: a signal's, a function's (or its
+/// argument's), kept by `abs`, negation, sums and products with a number.
+fn unit_of(v: &Value) -> &'static str {
+    match v {
+        Value::Name(n) => table::signal(&n.text).map_or("", |s| s.unit),
+        Value::Field { field, .. } => table::object_signal(&field.text).map_or("", |s| s.unit),
+        Value::Call(c) => match table::function(&c.name.text) {
+            Some(f) if !f.unit.is_empty() => f.unit,
+            Some(_) => c.args.first().map_or("", |a| unit_of(&a.value)),
+            None => "",
+        },
+        Value::Neg(a, _) => unit_of(a),
+        Value::Binary { op, lhs, rhs, .. } => {
+            let (l, r) = (unit_of(lhs), unit_of(rhs));
+            match op {
+                ArithOp::Add | ArithOp::Sub => {
+                    if l.is_empty() {
+                        r
+                    } else {
+                        l
+                    }
+                }
+                ArithOp::Mul | ArithOp::Div => match (&**lhs, &**rhs) {
+                    (_, Value::Number(..)) => l,
+                    (Value::Number(..), _) if *op == ArithOp::Mul => r,
+                    _ => "",
+                },
+            }
+        }
+        _ => "",
     }
 }

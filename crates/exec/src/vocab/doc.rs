@@ -14,8 +14,8 @@
 //! differs from its regenerated self.
 
 use super::table::{
-    FRAMES, FUNCTIONS, LAWS, PREDICATES, ParamDef, ParamDefault, ParamKind, Range, SIGNALS,
-    STRATEGIES,
+    FRAMES, FUNCTIONS, Knowledge, LAWS, OBJECT_CONTACTS, PREDICATES, ParamDef, ParamDefault,
+    ParamKind, Range, SIGNALS, STRATEGIES,
 };
 use std::fmt::Write;
 
@@ -30,6 +30,7 @@ pub const TABLES: &[&str] = &[
     "predicate parameters",
     "functions",
     "signals",
+    "sensed forms",
 ];
 
 const BEGIN: &str = "<!-- generated: ";
@@ -78,7 +79,7 @@ pub fn table(name: &str) -> Option<String> {
         }
         "law parameters" => params_table(&mut out, "law", LAWS.iter().map(|d| (d.name, d.params))),
         "predicates" => {
-            out.push_str("| predicate | true when | margin |\n|---|---|---|\n");
+            out.push_str("| predicate | true when | margin | reads |\n|---|---|---|---|\n");
             for d in PREDICATES {
                 let mut forms = Vec::new();
                 if d.infix {
@@ -97,7 +98,7 @@ pub fn table(name: &str) -> Option<String> {
                     let aliases: Vec<String> = d.aliases.iter().map(|a| code(a)).collect();
                     let _ = write!(written, " (also {})", aliases.join(", "));
                 }
-                row(&mut out, &[&written, d.doc, d.margin]);
+                row(&mut out, &[&written, d.doc, d.margin, kind(d.knowledge)]);
             }
         }
         "predicate parameters" => params_table(
@@ -106,7 +107,7 @@ pub fn table(name: &str) -> Option<String> {
             PREDICATES.iter().map(|d| (d.name, d.params)),
         ),
         "functions" => {
-            out.push_str("| value | unit | meaning |\n|---|---|---|\n");
+            out.push_str("| value | unit | meaning | reads |\n|---|---|---|---|\n");
             for f in FUNCTIONS {
                 let unit = if f.unit.is_empty() {
                     "that of `v`"
@@ -115,14 +116,52 @@ pub fn table(name: &str) -> Option<String> {
                 };
                 row(
                     &mut out,
-                    &[&code(&signature(f.name, f.params)), unit, f.doc],
+                    &[
+                        &code(&signature(f.name, f.params)),
+                        unit,
+                        f.doc,
+                        kind(f.knowledge),
+                    ],
                 );
             }
         }
         "signals" => {
-            out.push_str("| signal | unit | meaning |\n|---|---|---|\n");
+            out.push_str("| signal | unit | meaning | reads |\n|---|---|---|---|\n");
             for s in SIGNALS {
-                row(&mut out, &[&code(s.name), s.unit, s.doc]);
+                row(&mut out, &[&code(s.name), s.unit, s.doc, kind(s.knowledge)]);
+            }
+        }
+        "sensed forms" => {
+            out.push_str("| oracle | in sensed mode |\n|---|---|\n");
+            let mut push = |name: String, k: Knowledge| match k {
+                Knowledge::Sensed => {}
+                Knowledge::SensedForm(s) => row(&mut out, &[&name, s]),
+                Knowledge::Oracle { alternative } => row(
+                    &mut out,
+                    &[&name, &format!("refused; instead: {alternative}")],
+                ),
+            };
+            for d in PREDICATES {
+                let name = if d.infix {
+                    code(&format!("E {} OBJ", d.name))
+                } else {
+                    code(d.name)
+                };
+                push(name, d.knowledge);
+            }
+            push(
+                format!(
+                    "{}, {}",
+                    code("OBJ2 against OBJ"),
+                    code("contact(OBJ, OBJ2)")
+                ),
+                OBJECT_CONTACTS,
+            );
+            for f in FUNCTIONS {
+                push(code(f.name), f.knowledge);
+            }
+            for s in SIGNALS {
+                push(code(s.name), s.knowledge);
             }
         }
         _ => return None,
@@ -163,6 +202,15 @@ pub fn regenerate(doc: &str) -> Result<String, DocError> {
     Ok(out)
 }
 
+/// `sensed`, or `oracle` with a link to its sensed form.
+fn kind(k: Knowledge) -> &'static str {
+    match k {
+        Knowledge::Sensed => "sensed",
+        Knowledge::SensedForm(_) => "oracle; sensed form",
+        Knowledge::Oracle { .. } => "oracle",
+    }
+}
+
 fn code(s: &str) -> String {
     format!("`{s}`")
 }
@@ -199,6 +247,7 @@ fn arguments(params: &[ParamDef]) -> String {
             match p.default {
                 ParamDefault::Required | ParamDefault::Absent => name.to_string(),
                 ParamDefault::Number(x) => format!("{name} = {}", number(x)),
+                ParamDefault::Bool(b) => format!("{name} = {b}"),
                 ParamDefault::Name(n) => format!("{name} = {n}"),
             }
         })
@@ -220,6 +269,7 @@ fn takes(kind: ParamKind) -> String {
         }
         ParamKind::Law => "an axis law".into(),
         ParamKind::Value => "a value".into(),
+        ParamKind::Bool => "`true` or `false`".into(),
     }
 }
 
@@ -238,6 +288,7 @@ fn params_table<'a>(
                 ParamDefault::Required => "required".to_string(),
                 ParamDefault::Absent => "none".to_string(),
                 ParamDefault::Number(x) => number(x),
+                ParamDefault::Bool(b) => code(&b.to_string()),
                 ParamDefault::Name(n) => code(n),
             };
             row(

@@ -3,8 +3,9 @@
 //! and the evaluator ([`crate::eval`]) run every tick.
 
 use std::collections::BTreeSet;
-use taskgram_language::lexer::CmpOp;
+use taskgram_language::lexer::{ArithOp, CmpOp};
 use taskgram_language::{CondRef, TaskId};
+use taskgram_sim::ObjectSpec;
 
 /// The frame in which a Cartesian strategy's axes are expressed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -106,16 +107,105 @@ impl Strategy {
     }
 }
 
+/// How a run's monitors read the world: with the simulator's truth allowed (the default), or
+/// only from what a real robot senses (`[monitors] mode = "sensed"`, `taskgram run --sensed`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MonitorMode {
+    /// Predicates may read the simulator's truth (per-object contact forces, objects' poses).
+    #[default]
+    Oracle,
+    /// Predicates read only the joint encoders, the wrist F/T sensor (filtered, biased and
+    /// noisy as the scenario says), the gripper's width and force, and the cell's model.
+    Sensed,
+}
+
+impl MonitorMode {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            MonitorMode::Oracle => "oracle",
+            MonitorMode::Sensed => "sensed",
+        }
+    }
+}
+
+/// What a contact is between: the tool (the links beyond the wrist sensor) or a named object.
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Body {
+    Tool,
+    Object(String),
+}
+
+/// What a contact channel measures.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Measure {
+    /// The solver's normal force between `subject` and `object` (anything but the robot when
+    /// `None`; for the tool, anything): the simulator's truth.
+    Contact {
+        subject: Body,
+        object: Option<String>,
+    },
+    /// The wrist's force along the outward normal of `object`'s nominal surface at the tool
+    /// point (the force the tool presses onto that surface with), or, for `None`, the
+    /// magnitude of the wrist's force: what a real robot senses.
+    Wrist { object: Option<Box<ObjectSpec>> },
+}
+
+/// A force the run reads every tick for the monitors and passes through a first-order
+/// low-pass of `filter_hz` (none: as measured), from the run's first tick on, as the wrist
+/// sensor does: a one-tick impact spreads into a bump of a tenth of its height at 20 Hz.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Channel {
+    pub measure: Measure,
+    pub filter_hz: Option<f64>,
+}
+
+/// A channel's reading at one tick.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Reading {
+    /// As measured this tick, N (0 when apart).
+    pub raw_n: f64,
+    /// Low-passed, N.
+    pub filtered_n: f64,
+    /// Whether the bodies touch this tick (for a wrist channel: whether its force is positive).
+    pub touching: bool,
+}
+
+/// A signal of a named object, read from the simulator (its actual pose).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ObjectSignal {
+    /// The object's centre, world frame, component 0..3, m.
+    Position(usize),
+    /// The angle between the object's z axis and world +z, rad.
+    Tilt,
+}
+
 /// A scalar a predicate compares.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Expr {
     Const(f64),
     Signal(Signal),
     Abs(Box<Expr>),
+    Neg(Box<Expr>),
+    Arith(ArithOp, Box<Expr>, Box<Expr>),
+    /// The value `expr` had when the task's servo started (`start(z)`), kept in `slot` of the
+    /// predicate's state.
+    Start {
+        expr: Box<Expr>,
+        slot: usize,
+    },
     /// Distance from the tool to a named object, m.
     Distance(String),
-    /// Normal force of the contact between the tool and a named object, N.
-    ContactForce(String),
+    /// The force of a contact channel, N: low-passed, or as measured when `raw`.
+    ContactForce {
+        channel: usize,
+        raw: bool,
+    },
+    /// A signal of a named object.
+    Object {
+        object: String,
+        signal: ObjectSignal,
+    },
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -138,10 +228,25 @@ pub enum Signal {
     /// Simulated time, seconds.
     Time,
     GripperWidth,
+    /// The smaller of the two fingers' squeezing forces, N.
+    GripperForce,
+    /// A signal of a named object (`OBJ.z`): compiled to [`Expr::Object`], never evaluated alone.
+    Object(ObjectSignal),
+}
+
+/// A sub-predicate as the program wrote it, for saying which part decided a goal or an
+/// invariant: `abs(fx) < 6`, with the quantity it reads (`abs(fx)`, N).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Leaf {
+    /// The sub-predicate, printed as a program writes it.
+    pub text: String,
+    /// What it measures and the unit: `("abs(fx)", "N")`, `("force", "N")`; `None` when it
+    /// reads nothing but its truth (`path_clear(wall)`, `true`).
+    pub reads: Option<(String, &'static str)>,
 }
 
 /// A compiled predicate. Nodes that need memory (dwell times) carry an
-/// index into the per-instance state.
+/// index into the per-instance state; every leaf carries its [`Leaf`].
 #[derive(Debug, Clone, PartialEq)]
 pub enum CPred {
     Const(bool),
@@ -152,27 +257,30 @@ pub enum CPred {
         lhs: Expr,
         op: CmpOp,
         rhs: Expr,
+        leaf: Leaf,
     },
-    /// `E against C`: in contact with `object` with a normal force of at
-    /// least `min_force_n`, for at least `dwell_secs`.
-    Against {
-        object: String,
+    /// A contact channel's force at least `min_force_n` for at least `dwell_secs` (`E against
+    /// C`, `contact()`). Unless `raw`, a tick counts only when both the force and its
+    /// low-passed value reach the threshold; `raw` counts the force as measured. For an oracle
+    /// channel the bodies must also touch.
+    Force {
+        channel: usize,
         min_force_n: f64,
         dwell_secs: f64,
+        raw: bool,
         slot: usize,
+        leaf: Leaf,
     },
     /// Tool within `tol_m` of `target` (world frame).
     At {
         target: [f64; 3],
         tol_m: f64,
-    },
-    /// Any contact of the tool (with `object`, or with anything).
-    Contact {
-        object: Option<String>,
+        leaf: Leaf,
     },
     /// The paper's "there exists a collision-free path from r to C".
     PathClear {
         object: String,
+        leaf: Leaf,
     },
     /// Both fingers in contact with `object`, each with at least `min_force_n`, and the
     /// object moving with the hand: since the fingers got that grip, its centre has moved
@@ -182,6 +290,15 @@ pub enum CPred {
         min_force_n: f64,
         max_slip_m: f64,
         slot: usize,
+        leaf: Leaf,
+    },
+    /// Sensed `holding`: the gripper squeezes with at least `min_force_n` at a width within
+    /// `width_tol_m` of `object`'s nominal width across the fingers.
+    GripSensed {
+        object: Box<ObjectSpec>,
+        width_tol_m: f64,
+        min_force_n: f64,
+        leaf: Leaf,
     },
 }
 
@@ -191,8 +308,50 @@ impl CPred {
         match self {
             CPred::Not(a) => a.slots(),
             CPred::And(a, b) | CPred::Or(a, b) => a.slots().max(b.slots()),
-            CPred::Against { slot, .. } | CPred::Holding { slot, .. } => slot + 1,
+            CPred::Force { slot, .. } | CPred::Holding { slot, .. } => slot + 1,
+            CPred::Cmp { lhs, rhs, .. } => lhs.slots().max(rhs.slots()),
             _ => 0,
+        }
+    }
+
+    /// Calls `f` on every value the predicate compares.
+    pub fn for_each_expr<'a>(&'a self, f: &mut impl FnMut(&'a Expr)) {
+        match self {
+            CPred::Not(a) => a.for_each_expr(f),
+            CPred::And(a, b) | CPred::Or(a, b) => {
+                a.for_each_expr(f);
+                b.for_each_expr(f);
+            }
+            CPred::Cmp { lhs, rhs, .. } => {
+                lhs.for_each(f);
+                rhs.for_each(f);
+            }
+            _ => {}
+        }
+    }
+}
+
+impl Expr {
+    fn slots(&self) -> usize {
+        let mut n = 0;
+        self.for_each(&mut |e| {
+            if let Expr::Start { slot, .. } = e {
+                n = n.max(slot + 1);
+            }
+        });
+        n
+    }
+
+    /// Calls `f` on this value and every value inside it, outermost first.
+    pub fn for_each<'a>(&'a self, f: &mut impl FnMut(&'a Expr)) {
+        f(self);
+        match self {
+            Expr::Abs(a) | Expr::Neg(a) | Expr::Start { expr: a, .. } => a.for_each(f),
+            Expr::Arith(_, a, b) => {
+                a.for_each(f);
+                b.for_each(f);
+            }
+            _ => {}
         }
     }
 }
@@ -214,6 +373,10 @@ pub struct TaskPlan {
 pub struct Plans {
     pub tasks: Vec<TaskPlan>,
     pub conditions: Vec<CPred>,
+    /// The forces the predicates read, each once.
+    pub channels: Vec<Channel>,
+    /// How the monitors were compiled.
+    pub mode: MonitorMode,
 }
 
 impl Plans {

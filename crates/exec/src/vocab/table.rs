@@ -11,7 +11,7 @@
 //! the id the compiler handles or the value it compiles to); a new property of
 //! every row is a new field.
 
-use super::ir::{DEFAULT_MAX_SLIP_M, Signal, TaskFrame};
+use super::ir::{DEFAULT_MAX_SLIP_M, ObjectSignal, Signal, TaskFrame};
 
 /// What a parameter takes.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -28,6 +28,8 @@ pub enum ParamKind {
     Law,
     /// A value: a number, a signal or a function of values.
     Value,
+    /// `true` or `false`.
+    Bool,
 }
 
 /// The numbers a [`ParamKind::Number`] accepts; every one must be finite.
@@ -48,6 +50,7 @@ pub enum ParamDefault {
     /// Nothing: the row's documentation says what its absence means.
     Absent,
     Number(f64),
+    Bool(bool),
     /// A name (a frame, `any` object).
     Name(&'static str),
 }
@@ -95,6 +98,16 @@ impl ParamDef {
         }
     }
 
+    const fn flag(name: &'static str, doc: &'static str) -> ParamDef {
+        ParamDef {
+            name,
+            kind: ParamKind::Bool,
+            default: ParamDefault::Bool(false),
+            unit: "",
+            doc,
+        }
+    }
+
     const fn optional(
         name: &'static str,
         kind: ParamKind,
@@ -107,6 +120,35 @@ impl ParamDef {
             default,
             unit: "",
             doc,
+        }
+    }
+}
+
+/// What a predicate, function or signal reads: what a real robot can compute, or only what the
+/// simulator knows. `docs/vocabulary.md` marks every row; sensed mode refuses the oracle ones.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Knowledge {
+    /// Computable on a real robot: from the joint encoders, the wrist F/T sensor (filtered,
+    /// biased and noisy as the scenario says), the gripper's width and force, and the cell's
+    /// model (the objects' nominal poses and shapes).
+    Sensed,
+    /// The simulator's truth, with a sensed form that sensed mode evaluates instead (said here).
+    SensedForm(&'static str),
+    /// The simulator's truth alone: sensed mode refuses it and suggests the alternative.
+    Oracle { alternative: &'static str },
+}
+
+impl Knowledge {
+    pub fn is_oracle(self) -> bool {
+        self != Knowledge::Sensed
+    }
+
+    /// `sensed`, `oracle` or `oracle (sensed form)`, for listings.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Knowledge::Sensed => "sensed",
+            Knowledge::SensedForm(_) => "oracle (sensed form)",
+            Knowledge::Oracle { .. } => "oracle",
         }
     }
 }
@@ -189,6 +231,7 @@ pub struct PredicateDef {
     pub doc: &'static str,
     /// Its margin, in its own units.
     pub margin: &'static str,
+    pub knowledge: Knowledge,
 }
 
 /// Which value function a row is, for the compiler.
@@ -197,6 +240,7 @@ pub enum FunctionId {
     Abs,
     Distance,
     ContactForce,
+    Start,
 }
 
 /// A function in a value expression (`abs(fx) < 5`).
@@ -208,15 +252,18 @@ pub struct FunctionDef {
     /// Unit of its value (`""`: that of its argument).
     pub unit: &'static str,
     pub doc: &'static str,
+    pub knowledge: Knowledge,
 }
 
 /// A scalar the robot reads every tick, named in a comparison.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SignalDef {
+    /// As written; `OBJ.x` for a signal of a named object (`peg.x`).
     pub name: &'static str,
     pub signal: Signal,
     pub unit: &'static str,
     pub doc: &'static str,
+    pub knowledge: Knowledge,
 }
 
 const GAIN: ParamDef = ParamDef::number(
@@ -247,6 +294,40 @@ const fn axis(name: &'static str, doc: &'static str) -> ParamDef {
 
 /// `OBJ`, the object a predicate or function is about.
 const OBJECT: ParamDef = ParamDef::required("object", ParamKind::Object, "", "the object");
+
+/// How long a contact's force must have held when `dwell` is not given (and `raw` is not
+/// true), s: longer than the one-step impact spike a stiff arm makes when it meets a surface.
+pub const DEFAULT_DWELL_SECS: f64 = 0.005;
+
+/// `contact()`'s threshold in sensed mode when `force` is not given, N: the wrist's force is
+/// never exactly zero there (noise, a bias), so "touching" needs a floor.
+pub const SENSED_CONTACT_FLOOR_N: f64 = 1.0;
+
+const DWELL: ParamDef = ParamDef::optional(
+    "dwell",
+    ParamKind::Number(Range::NonNegative),
+    ParamDefault::Absent,
+    "how long the force must have held, counting only ticks at or above the threshold; 0.005 (5 ms) when not given, 0 with `raw = true`",
+);
+const FILTER_HZ: ParamDef = ParamDef::optional(
+    "filter_hz",
+    ParamKind::Number(Range::Positive),
+    ParamDefault::Absent,
+    "cut-off of the first-order low-pass the force goes through, Hz; when not given, the wrist sensor's `lowpass_hz` (in sensed mode, no filter beyond the sensor's own)",
+);
+const RAW: ParamDef = ParamDef::flag(
+    "raw",
+    "`true`: the solver's force as it is each tick, unfiltered, and no dwell unless given (oracle mode only)",
+);
+
+/// `OBJ2 against OBJ`, `contact(OBJ, OBJ2)`: the contacts of objects (a held peg and the
+/// hole's bottom), which the simulator knows and no sensor of a cell measures.
+pub const OBJECT_CONTACTS: Knowledge = Knowledge::Oracle {
+    alternative: "`E against OBJ(force = …)`: the wrist's force along `OBJ`'s nominal surface normal, which a held object pressing on `OBJ` also makes",
+};
+
+const SENSED_AGAINST: &str = "the wrist's force (filtered, biased and noisy as the sensor is) along the outward normal of `OBJ`'s nominal surface at the tool point: what the tool presses onto where the cell's model puts `OBJ`, friction and other contacts included";
+const NOT_SENSED_OBJECT: &str = "the tool's `x`, `y`, `z`: a held object moves with the tool";
 
 pub static STRATEGIES: &[StrategyDef] = &[
     StrategyDef {
@@ -487,6 +568,7 @@ pub static PREDICATES: &[PredicateDef] = &[
         infix: false,
         doc: "the tool is within `tol` of `target`",
         margin: "tol − distance",
+        knowledge: Knowledge::Sensed,
     },
     PredicateDef {
         name: "against",
@@ -495,33 +577,50 @@ pub static PREDICATES: &[PredicateDef] = &[
         params: &[
             OBJECT,
             ParamDef::number("force", Range::Finite, 1.0, "N", "the least normal force"),
-            ParamDef::number(
-                "dwell",
-                Range::Finite,
-                0.0,
-                "s",
-                "how long the force must have held",
-            ),
+            DWELL,
+            FILTER_HZ,
+            RAW,
         ],
         bare: false,
         infix: true,
-        doc: "the tool touches `OBJ` with a normal force of at least `force`, for at least `dwell`",
-        margin: "force − threshold",
+        doc: "the tool touches `OBJ` with a normal force of at least `force`, low-passed as the wrist sensor is, for at least `dwell`; `OBJ2 against OBJ`: the object `OBJ2` (a held peg) touches `OBJ` so (oracle only)",
+        margin: "the smaller of the force and its low-passed value − threshold",
+        knowledge: Knowledge::SensedForm(SENSED_AGAINST),
     },
     PredicateDef {
         name: "contact",
         id: PredicateId::Contact,
         aliases: &["touching"],
-        params: &[ParamDef::optional(
-            "object",
-            ParamKind::Object,
-            ParamDefault::Name("any"),
-            "the object; `any`: anything",
-        )],
+        params: &[
+            ParamDef::optional(
+                "object",
+                ParamKind::Object,
+                ParamDefault::Name("any"),
+                "the object; `any`: anything",
+            ),
+            ParamDef::optional(
+                "other",
+                ParamKind::Object,
+                ParamDefault::Absent,
+                "with two objects, what `object` touches (`any`: anything but the robot)",
+            ),
+            ParamDef::optional(
+                "force",
+                ParamKind::Number(Range::NonNegative),
+                ParamDefault::Absent,
+                "the least normal force; any force when not given (in sensed mode, 1 N above the wrist's zero)",
+            ),
+            DWELL,
+            FILTER_HZ,
+            RAW,
+        ],
         bare: true,
         infix: false,
-        doc: "the tool touches `OBJ` (anything when left out)",
-        margin: "the normal force",
+        doc: "the tool touches `OBJ` (anything when left out), for at least `dwell`; `contact(OBJ, OBJ2)`: `OBJ` touches `OBJ2` (oracle only)",
+        margin: "the normal force − threshold",
+        knowledge: Knowledge::SensedForm(
+            "the wrist's force along `OBJ`'s nominal surface normal at the tool point (for `any`, its magnitude) is at least `force`",
+        ),
     },
     PredicateDef {
         name: "path_clear",
@@ -532,6 +631,9 @@ pub static PREDICATES: &[PredicateDef] = &[
         infix: false,
         doc: "a straight sweep of the tool toward `OBJ` hits nothing else first (the paper's \"there exists a collision-free path from r to C\")",
         margin: "±1",
+        knowledge: Knowledge::Oracle {
+            alternative: "none that a run could sense: plan the path against the cell's model before the run, and guard the move with `not contact()`",
+        },
     },
     PredicateDef {
         name: "holding",
@@ -551,13 +653,23 @@ pub static PREDICATES: &[PredicateDef] = &[
                 Range::Positive,
                 DEFAULT_MAX_SLIP_M,
                 "m",
-                "how far `OBJ` may move in the hand (a grasped peg rocks about 0.2 mm when the arm starts; one that slides in the fingers goes further)",
+                "how far `OBJ` may move in the hand (a grasped peg rocks about 0.2 mm when the arm starts; one that slides in the fingers goes further); oracle mode",
+            ),
+            ParamDef::number(
+                "width_tol",
+                Range::Positive,
+                0.003,
+                "m",
+                "sensed mode: how far the gripper's width may be from `OBJ`'s nominal width across the fingers",
             ),
         ],
         bare: false,
         infix: false,
         doc: "both fingers touch `OBJ`, each with at least `force`, and `OBJ` moves with the hand: since the fingers got that grip, its centre has moved less than `slip` in the tool frame",
         margin: "the smaller of weakest finger force − threshold and `slip` − distance moved",
+        knowledge: Knowledge::SensedForm(
+            "the gripper squeezes with at least `force` (`gripper_force`) at a width within `width_tol` of `OBJ`'s nominal width across the fingers; an object sliding along the fingers is not sensed",
+        ),
     },
 ];
 
@@ -569,6 +681,15 @@ pub static FUNCTIONS: &[FunctionDef] = &[
         params: &[ParamDef::required("v", ParamKind::Value, "", "a value")],
         unit: "",
         doc: "the absolute value of `v`",
+        knowledge: Knowledge::Sensed,
+    },
+    FunctionDef {
+        name: "start",
+        id: FunctionId::Start,
+        params: &[ParamDef::required("v", ParamKind::Value, "", "a value")],
+        unit: "",
+        doc: "the value `v` had when the task's servo started (`goal z < start(z) - 0.05`: 5 cm below where the task began)",
+        knowledge: Knowledge::Sensed,
     },
     FunctionDef {
         name: "distance",
@@ -576,13 +697,17 @@ pub static FUNCTIONS: &[FunctionDef] = &[
         params: &[OBJECT],
         unit: "m",
         doc: "the distance from the tool to `OBJ`",
+        knowledge: Knowledge::Oracle {
+            alternative: "compare the tool's position with the cell's model, as in `z > 0.05`",
+        },
     },
     FunctionDef {
         name: "contact_force",
         id: FunctionId::ContactForce,
-        params: &[OBJECT],
+        params: &[OBJECT, FILTER_HZ, RAW],
         unit: "N",
-        doc: "the normal force of the tool's contact with `OBJ` (0 when apart)",
+        doc: "the normal force of the tool's contact with `OBJ` (0 when apart), low-passed as the wrist sensor is",
+        knowledge: Knowledge::SensedForm(SENSED_AGAINST),
     },
 ];
 
@@ -592,145 +717,213 @@ pub static SIGNALS: &[SignalDef] = &[
         name: "fx",
         signal: Signal::Force(0),
         unit: "N",
-        doc: "force the environment exerts on the tool along world x",
+        doc: "force the environment exerts on the tool along world x, as the wrist F/T sensor reads it (low-passed, biased and noisy as `[world.sensor]` says; so are all the forces and torques below)",
+        knowledge: Knowledge::Sensed,
     },
     SignalDef {
         name: "fy",
         signal: Signal::Force(1),
         unit: "N",
         doc: "the same along world y",
+        knowledge: Knowledge::Sensed,
     },
     SignalDef {
         name: "fz",
         signal: Signal::Force(2),
         unit: "N",
         doc: "the same along world z (pressing down on a table reads `fz > 0`)",
+        knowledge: Knowledge::Sensed,
     },
     SignalDef {
         name: "tx",
         signal: Signal::Torque(0),
         unit: "N·m",
         doc: "torque the environment exerts on the tool about world x",
+        knowledge: Knowledge::Sensed,
     },
     SignalDef {
         name: "ty",
         signal: Signal::Torque(1),
         unit: "N·m",
         doc: "the same about world y",
+        knowledge: Knowledge::Sensed,
     },
     SignalDef {
         name: "tz",
         signal: Signal::Torque(2),
         unit: "N·m",
         doc: "the same about world z",
+        knowledge: Knowledge::Sensed,
     },
     SignalDef {
         name: "f",
         signal: Signal::ForceNorm,
         unit: "N",
         doc: "the magnitude of the force",
+        knowledge: Knowledge::Sensed,
     },
     SignalDef {
         name: "t",
         signal: Signal::TorqueNorm,
         unit: "N·m",
         doc: "the magnitude of the torque",
+        knowledge: Knowledge::Sensed,
     },
     SignalDef {
         name: "fx_sensor",
         signal: Signal::SensorForce(0),
         unit: "N",
         doc: "`fx` in the F/T sensor's frame",
+        knowledge: Knowledge::Sensed,
     },
     SignalDef {
         name: "fy_sensor",
         signal: Signal::SensorForce(1),
         unit: "N",
         doc: "`fy` in the F/T sensor's frame",
+        knowledge: Knowledge::Sensed,
     },
     SignalDef {
         name: "fz_sensor",
         signal: Signal::SensorForce(2),
         unit: "N",
         doc: "`fz` in the F/T sensor's frame",
+        knowledge: Knowledge::Sensed,
     },
     SignalDef {
         name: "tx_sensor",
         signal: Signal::SensorTorque(0),
         unit: "N·m",
         doc: "`tx` in the F/T sensor's frame",
+        knowledge: Knowledge::Sensed,
     },
     SignalDef {
         name: "ty_sensor",
         signal: Signal::SensorTorque(1),
         unit: "N·m",
         doc: "`ty` in the F/T sensor's frame",
+        knowledge: Knowledge::Sensed,
     },
     SignalDef {
         name: "tz_sensor",
         signal: Signal::SensorTorque(2),
         unit: "N·m",
         doc: "`tz` in the F/T sensor's frame",
+        knowledge: Knowledge::Sensed,
     },
     SignalDef {
         name: "x",
         signal: Signal::Position(0),
         unit: "m",
         doc: "the tool point's position, world frame",
+        knowledge: Knowledge::Sensed,
     },
     SignalDef {
         name: "y",
         signal: Signal::Position(1),
         unit: "m",
         doc: "the same along y",
+        knowledge: Knowledge::Sensed,
     },
     SignalDef {
         name: "z",
         signal: Signal::Position(2),
         unit: "m",
         doc: "the same along z",
+        knowledge: Knowledge::Sensed,
     },
     SignalDef {
         name: "vx",
         signal: Signal::Velocity(0),
         unit: "m/s",
         doc: "the tool point's velocity, world frame",
+        knowledge: Knowledge::Sensed,
     },
     SignalDef {
         name: "vy",
         signal: Signal::Velocity(1),
         unit: "m/s",
         doc: "the same along y",
+        knowledge: Knowledge::Sensed,
     },
     SignalDef {
         name: "vz",
         signal: Signal::Velocity(2),
         unit: "m/s",
         doc: "the same along z",
+        knowledge: Knowledge::Sensed,
     },
     SignalDef {
         name: "speed",
         signal: Signal::Speed,
         unit: "m/s",
         doc: "the magnitude of the velocity",
+        knowledge: Knowledge::Sensed,
     },
     SignalDef {
         name: "elapsed",
         signal: Signal::Elapsed,
         unit: "s",
         doc: "time since the task's servo started",
+        knowledge: Knowledge::Sensed,
     },
     SignalDef {
         name: "time",
         signal: Signal::Time,
         unit: "s",
         doc: "simulated time since the run started",
+        knowledge: Knowledge::Sensed,
     },
     SignalDef {
         name: "gripper_width",
         signal: Signal::GripperWidth,
         unit: "m",
         doc: "the opening between the fingers",
+        knowledge: Knowledge::Sensed,
+    },
+    // Issue 15: the gripper's force, and the signals of named objects.
+    SignalDef {
+        name: "gripper_force",
+        signal: Signal::GripperForce,
+        unit: "N",
+        doc: "the smaller of the two fingers' squeezing forces, as a gripper's motor current gives it (0 without a gripper)",
+        knowledge: Knowledge::Sensed,
+    },
+    SignalDef {
+        name: "OBJ.x",
+        signal: Signal::Object(ObjectSignal::Position(0)),
+        unit: "m",
+        doc: "the centre of the object `OBJ` (`peg.x`), world frame, where the simulation has it",
+        knowledge: Knowledge::Oracle {
+            alternative: NOT_SENSED_OBJECT,
+        },
+    },
+    SignalDef {
+        name: "OBJ.y",
+        signal: Signal::Object(ObjectSignal::Position(1)),
+        unit: "m",
+        doc: "the same along y",
+        knowledge: Knowledge::Oracle {
+            alternative: NOT_SENSED_OBJECT,
+        },
+    },
+    SignalDef {
+        name: "OBJ.z",
+        signal: Signal::Object(ObjectSignal::Position(2)),
+        unit: "m",
+        doc: "the same along z",
+        knowledge: Knowledge::Oracle {
+            alternative: NOT_SENSED_OBJECT,
+        },
+    },
+    SignalDef {
+        name: "OBJ.tilt",
+        signal: Signal::Object(ObjectSignal::Tilt),
+        unit: "rad",
+        doc: "the angle between `OBJ`'s z axis and world +z (0 for an object standing as its spec places an upright one)",
+        knowledge: Knowledge::Oracle {
+            alternative: NOT_SENSED_OBJECT,
+        },
     },
 ];
 
@@ -757,8 +950,18 @@ pub fn function(name: &str) -> Option<&'static FunctionDef> {
     FUNCTIONS.iter().find(|d| d.name == name)
 }
 
+/// A signal of the tool or the world (`fz`), not of a named object.
 pub fn signal(name: &str) -> Option<&'static SignalDef> {
-    SIGNALS.iter().find(|d| d.name == name)
+    SIGNALS
+        .iter()
+        .find(|d| d.name == name && !d.name.contains('.'))
+}
+
+/// A signal of a named object by its field (`z` of `peg.z`).
+pub fn object_signal(field: &str) -> Option<&'static SignalDef> {
+    SIGNALS
+        .iter()
+        .find(|d| d.name.strip_prefix("OBJ.") == Some(field))
 }
 
 #[cfg(test)]
@@ -836,6 +1039,7 @@ mod tests {
                     )
                 }
                 (ParamKind::Object, ParamDefault::Name(n)) => assert_eq!(n, "any"),
+                (ParamKind::Bool, ParamDefault::Bool(_)) => {}
                 (_, ParamDefault::Required | ParamDefault::Absent) => {}
                 (kind, default) => {
                     panic!(

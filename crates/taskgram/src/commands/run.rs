@@ -68,6 +68,8 @@ pub struct RunJson<'a> {
     pub program: String,
     /// The program's `main`.
     pub main: &'a str,
+    /// How the monitors read the world: `oracle` or `sensed`.
+    pub monitors: &'static str,
     /// `None` when the run was aborted before an outcome.
     pub outcome: Option<&'static str>,
     pub point: Option<&'a str>,
@@ -99,6 +101,12 @@ pub struct EventJson<'a> {
     pub tick: u64,
     /// Which predicate flipped, by how much; may be empty.
     pub detail: &'a str,
+    /// For a goal, invariant or condition event: the sub-predicate that
+    /// decided it, as the program writes it (`abs(fx) < 6`).
+    pub decided_by: Option<&'a str>,
+    /// That sub-predicate's margin at the event, in its own units (positive
+    /// when it holds; `None` without `decided_by`, or when it read NaN).
+    pub margin: Option<f64>,
 }
 
 impl<'a> From<&'a TraceEvent> for EventJson<'a> {
@@ -108,6 +116,12 @@ impl<'a> From<&'a TraceEvent> for EventJson<'a> {
             t: e.time_secs,
             tick: e.tick,
             detail: &e.detail,
+            decided_by: e.decided_by.as_ref().map(|d| d.predicate.as_str()),
+            margin: e
+                .decided_by
+                .as_ref()
+                .map(|d| d.margin)
+                .filter(|m| m.is_finite()),
         }
     }
 }
@@ -119,6 +133,8 @@ impl<'a> From<&'a EventRecord> for EventJson<'a> {
             t: e.time_secs,
             tick: e.tick,
             detail: &e.detail,
+            decided_by: (!e.decided_by.is_empty()).then_some(e.decided_by.as_str()),
+            margin: e.margin.filter(|m| m.is_finite()),
         }
     }
 }
@@ -131,6 +147,7 @@ impl<'a> RunJson<'a> {
             name: &scenario.name,
             program: scenario.program_path.display().to_string(),
             main: scenario.program.main_name(),
+            monitors: scenario.plans.mode.as_str(),
             outcome: r.outcome.map(|o| o.as_str()),
             point: r.point.as_deref(),
             member: r.member,
@@ -162,11 +179,12 @@ pub fn print(
     }
     writeln!(
         out,
-        "scenario {} ({}), program {}, main `{}`",
+        "scenario {} ({}), program {}, main `{}`, {} monitors",
         scenario.name,
         scenario.path.display(),
         scenario.program_path.display(),
-        scenario.program.main_name()
+        scenario.program.main_name(),
+        scenario.plans.mode.as_str()
     )?;
     writeln!(out, "  {:>9}  {:>7}  event", "t (s)", "tick")?;
     for e in &r.events {
