@@ -20,6 +20,7 @@ pub enum Item {
     Condition(ConditionDecl),
     Grammar(GrammarDecl),
     Main(MainDecl),
+    Property(PropertyDecl),
 }
 
 /// The level of a task in the hierarchy of the paper's Section 3.5.
@@ -192,9 +193,11 @@ pub enum Element {
     /// resolver can say why.
     Negated(Name, Span),
     Parallel(Vec<Alt>, Span),
+    /// `(σ <> β)`, or `(σ <> β else γ)` with `else_body`.
     Conditional {
         cond: Name,
         body: Alt,
+        else_body: Option<Alt>,
         span: Span,
     },
 }
@@ -214,4 +217,218 @@ impl Element {
 pub struct MainDecl {
     pub name: Name,
     pub span: Span,
+}
+
+/// `property NAME = FORMULA;` (spec Section 7).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PropertyDecl {
+    pub name: Name,
+    pub formula: Formula,
+    pub span: Span,
+}
+
+/// How a trace ends, as a formula names it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum OutcomeName {
+    Success,
+    Failure,
+    Nonterminating,
+}
+
+impl OutcomeName {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            OutcomeName::Success => "success",
+            OutcomeName::Failure => "failure",
+            OutcomeName::Nonterminating => "nonterminating",
+        }
+    }
+}
+
+/// The one-place operators of a formula: `not` and the temporal ones.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum UnaryOp {
+    Not,
+    Always,
+    Eventually,
+    /// Strong next: there is a next position, and the formula holds there.
+    Next,
+    Once,
+    Historically,
+}
+
+impl UnaryOp {
+    pub const ALL: [UnaryOp; 6] = [
+        UnaryOp::Not,
+        UnaryOp::Always,
+        UnaryOp::Eventually,
+        UnaryOp::Next,
+        UnaryOp::Once,
+        UnaryOp::Historically,
+    ];
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            UnaryOp::Not => "not",
+            UnaryOp::Always => "always",
+            UnaryOp::Eventually => "eventually",
+            UnaryOp::Next => "next",
+            UnaryOp::Once => "once",
+            UnaryOp::Historically => "historically",
+        }
+    }
+}
+
+/// The two-place operators of a formula.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum BinaryOp {
+    And,
+    Or,
+    /// `->`, right-associative.
+    Implies,
+    /// Right-associative.
+    Until,
+    /// Right-associative.
+    Since,
+}
+
+impl BinaryOp {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            BinaryOp::And => "and",
+            BinaryOp::Or => "or",
+            BinaryOp::Implies => "->",
+            BinaryOp::Until => "until",
+            BinaryOp::Since => "since",
+        }
+    }
+}
+
+/// A formula of LTLf with past operators over a program's traces (spec Section 7).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Formula {
+    Const(bool, Span),
+    /// `success`, `failure`, `nonterminating`: true at the last position of a trace
+    /// with that outcome.
+    Outcome(OutcomeName, Span),
+    /// An event label, spelled as traces spell it: `C_P`, `G_P`, `¬I_Q`, `¬G_T`, `σ`, `¬σ`
+    /// (`!I_Q` is read as `¬I_Q`). The span covers the `¬`.
+    Label(Name),
+    Unary {
+        op: UnaryOp,
+        arg: Box<Formula>,
+        span: Span,
+    },
+    Binary {
+        op: BinaryOp,
+        lhs: Box<Formula>,
+        rhs: Box<Formula>,
+        span: Span,
+    },
+}
+
+impl Formula {
+    pub fn span(&self) -> Span {
+        match self {
+            Formula::Const(_, s) | Formula::Outcome(_, s) => *s,
+            Formula::Label(n) => n.span,
+            Formula::Unary { span, .. } | Formula::Binary { span, .. } => *span,
+        }
+    }
+
+    /// Every event label of the formula, in order of appearance.
+    pub fn labels(&self) -> Vec<&Name> {
+        let mut out = Vec::new();
+        let mut stack = vec![self];
+        while let Some(f) = stack.pop() {
+            match f {
+                Formula::Label(n) => out.push(n),
+                Formula::Unary { arg, .. } => stack.push(arg),
+                Formula::Binary { lhs, rhs, .. } => {
+                    stack.push(rhs);
+                    stack.push(lhs);
+                }
+                Formula::Const(..) | Formula::Outcome(..) => {}
+            }
+        }
+        out
+    }
+}
+
+/// The words a formula reads as operators and constants: a condition with one of these
+/// names can be referred to in a property only negated (`¬next`).
+pub const FORMULA_KEYWORDS: [&str; 15] = [
+    "not",
+    "always",
+    "eventually",
+    "next",
+    "once",
+    "historically",
+    "until",
+    "since",
+    "and",
+    "or",
+    "true",
+    "false",
+    "success",
+    "failure",
+    "nonterminating",
+];
+
+impl Formula {
+    /// Binding strength, as the grammar of spec Section 7 nests them: `->` (1) < `or` (2)
+    /// < `and` (3) < `until`/`since` (4) < the unary operators (5) < atoms (6).
+    fn precedence(&self) -> u8 {
+        match self {
+            Formula::Binary { op, .. } => match op {
+                BinaryOp::Implies => 1,
+                BinaryOp::Or => 2,
+                BinaryOp::And => 3,
+                BinaryOp::Until | BinaryOp::Since => 4,
+            },
+            Formula::Unary { .. } => 5,
+            _ => 6,
+        }
+    }
+
+    fn write(&self, f: &mut std::fmt::Formatter<'_>, at_least: u8) -> std::fmt::Result {
+        let paren = self.precedence() < at_least;
+        if paren {
+            f.write_str("(")?;
+        }
+        match self {
+            Formula::Const(b, _) => f.write_str(if *b { "true" } else { "false" })?,
+            Formula::Outcome(o, _) => f.write_str(o.as_str())?,
+            Formula::Label(n) => f.write_str(&n.text)?,
+            Formula::Unary { op, arg, .. } => {
+                write!(f, "{} ", op.as_str())?;
+                arg.write(f, 5)?;
+            }
+            Formula::Binary { op, lhs, rhs, .. } => {
+                // Left operand one level up for the left-associative `and`/`or`, right
+                // operand one level up for the right-associative rest.
+                let (l, r) = match op {
+                    BinaryOp::Implies => (2, 1),
+                    BinaryOp::Or => (2, 3),
+                    BinaryOp::And => (3, 4),
+                    BinaryOp::Until | BinaryOp::Since => (5, 4),
+                };
+                lhs.write(f, l)?;
+                write!(f, " {} ", op.as_str())?;
+                rhs.write(f, r)?;
+            }
+        }
+        if paren {
+            f.write_str(")")?;
+        }
+        Ok(())
+    }
+}
+
+/// The formula with as few parentheses as its reading needs, negation of labels as `¬`:
+/// parsing the text gives the same formula back.
+impl std::fmt::Display for Formula {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.write(f, 0)
+    }
 }

@@ -1,6 +1,8 @@
 //! The task language of taskgram: lexing, parsing (with spans on every node
 //! and error recovery), name resolution into a [`Program`], and diagnostics
-//! rendered with file, line, column, the source line and a caret.
+//! rendered with file, line, column, the source line and a caret. Properties
+//! (`property NAME = FORMULA;`, spec Section 7) are parsed here too, and so is
+//! a formula given on its own ([`compile_formula`]).
 //!
 //! This crate knows nothing of robots, simulation or the file system: it
 //! turns source text into a program or a list of diagnostics.
@@ -41,4 +43,19 @@ pub fn compile_partial(text: &str) -> (Option<Program>, Vec<Diagnostic>) {
             .filter(|d| !(syntax_errors && d.code == "E0131")),
     );
     (program, diags)
+}
+
+/// Parse a formula given on its own (a `--property` argument) and check its labels
+/// against the program's events. Diagnostics point into `text`.
+pub fn compile_formula(program: &Program, text: &str) -> Result<ast::Formula, Vec<Diagnostic>> {
+    let (formula, diags) = parser::parse_formula(text);
+    let Some(formula) = formula else {
+        return Err(diags);
+    };
+    let errors = resolve::check_labels(&formula, &program.event_labels());
+    if errors.is_empty() {
+        Ok(formula)
+    } else {
+        Err(errors)
+    }
 }

@@ -29,6 +29,27 @@ pub fn parse(text: &str) -> (File, Vec<Diagnostic>) {
     (file, diags)
 }
 
+/// Parse a formula given on its own, such as a `--property` argument: the whole text is
+/// one formula (a trailing `;` is allowed). Labels are not checked here; see
+/// [`crate::compile_formula`].
+pub fn parse_formula(text: &str) -> (Option<Formula>, Vec<Diagnostic>) {
+    let mut p = Parser {
+        toks: lex(text),
+        pos: 0,
+        diags: Vec::new(),
+        depth: 0,
+    };
+    let formula = p.formula_alone().ok();
+    let mut diags = p.diags;
+    if let Some(i) = diags.iter().position(|d| d.code == "E0002") {
+        diags.truncate(i + 1);
+    }
+    match formula {
+        Some(f) if diags.is_empty() => (Some(f), diags),
+        _ => (None, diags),
+    }
+}
+
 struct Parser {
     toks: Vec<Token>,
     pos: usize,
@@ -41,7 +62,10 @@ struct Bail;
 
 type PResult<T> = Result<T, Bail>;
 
-const ITEM_KEYWORDS: [&str; 4] = ["task", "condition", "grammar", "main"];
+const ITEM_KEYWORDS: [&str; 5] = ["task", "condition", "grammar", "main", "property"];
+/// Words that cannot name a task, condition, grammar, nonterminal or property (spec
+/// Section 2). `main` is not among them: a grammar may be called `main`.
+pub const RESERVED: [&str; 2] = ["else", "property"];
 const FIELD_KEYWORDS: [&str; 5] = ["control", "goal", "invariant", "level", "timeout"];
 
 impl Parser {
@@ -194,6 +218,7 @@ impl Parser {
             Tok::Ident(s) if s == "task" => self.task().map(Item::Task),
             Tok::Ident(s) if s == "condition" => self.condition().map(Item::Condition),
             Tok::Ident(s) if s == "grammar" => self.grammar().map(Item::Grammar),
+            Tok::Ident(s) if s == "property" => self.property().map(Item::Property),
             Tok::Ident(s) if s == "main" => {
                 let kw = self.bump().span;
                 let name = self.name("a grammar or task name after `main`")?;
@@ -205,13 +230,32 @@ impl Parser {
                     name,
                 }))
             }
-            _ => Err(self.error_here("`task`, `condition`, `grammar` or `main`")),
+            _ => Err(self.error_here("`task`, `condition`, `grammar`, `main` or `property`")),
+        }
+    }
+
+    /// A keyword used as the name of something: an error, but the parse goes on, so that
+    /// the rest of the file is checked too.
+    fn refuse_keyword(&mut self, name: &Name, what: &str) {
+        if RESERVED.contains(&name.text.as_str()) {
+            self.diags.push(
+                Diagnostic::error(
+                    "E0005",
+                    name.span,
+                    format!("`{}` is a keyword: it cannot name {what}", name.text),
+                )
+                .with_label("a keyword, not a name")
+                .with_note(
+                    "`else` and `property` are words of the task language; choose another name",
+                ),
+            );
         }
     }
 
     fn task(&mut self) -> PResult<TaskDecl> {
         let kw = self.bump().span;
         let name = self.name("a task name")?;
+        self.refuse_keyword(&name, "a task");
         self.skip_newlines();
         match self.peek() {
             Tok::Semi => {
@@ -545,6 +589,7 @@ impl Parser {
     fn condition(&mut self) -> PResult<ConditionDecl> {
         let kw = self.bump().span;
         let name = self.name("a condition name")?;
+        self.refuse_keyword(&name, "a condition");
         let pred = if *self.peek() == Tok::Assign {
             self.bump();
             self.skip_newlines();
@@ -563,6 +608,7 @@ impl Parser {
     fn grammar(&mut self) -> PResult<GrammarDecl> {
         let kw = self.bump().span;
         let name = self.name("a grammar name")?;
+        self.refuse_keyword(&name, "a grammar");
         self.skip_newlines();
         self.expect(Tok::LBrace, "`{` opening the grammar")?;
         self.skip_newlines();
@@ -570,7 +616,10 @@ impl Parser {
         if self.is_ident("start") {
             self.bump();
             match self.name("the start nonterminal after `start`") {
-                Ok(n) => start = Some(n),
+                Ok(n) => {
+                    self.refuse_keyword(&n, "a nonterminal");
+                    start = Some(n);
+                }
                 Err(Bail) => self.recover_production(),
             }
             if *self.peek() == Tok::Semi {
@@ -676,6 +725,7 @@ impl Parser {
 
     fn production(&mut self) -> PResult<Production> {
         let lhs = self.name("a production `NAME -> ...`")?;
+        self.refuse_keyword(&lhs, "a nonterminal");
         self.skip_newlines();
         self.expect(Tok::Arrow, "`->`")?;
         let mut alts = vec![self.alt(AltEnd::Production)?];
@@ -709,9 +759,28 @@ impl Parser {
             } else {
                 self.peek_past_newlines().clone()
             };
+            let is_production_start = |p: &Parser| {
+                let mut i = p.pos;
+                while p.toks[i].tok == Tok::Newline {
+                    i += 1;
+                }
+                p.toks.get(i + 1).is_some_and(|t| t.tok == Tok::Arrow)
+            };
             let stop = match &next {
                 Tok::Pipe | Tok::RBrace | Tok::Eof | Tok::Semi => true,
                 Tok::RParen | Tok::Comma => end == AltEnd::Paren || end == AltEnd::Production,
+                // The else branch of a conditional: the caller takes it.
+                Tok::Ident(word)
+                    if word == "else" && end == AltEnd::Paren && !is_production_start(self) =>
+                {
+                    true
+                }
+                Tok::Ident(word) if word == "else" && !is_production_start(self) => {
+                    self.skip_newlines();
+                    return Err(self.else_without_conditional(
+                        "`else` belongs inside a conditional: `(σ <> β else γ)`",
+                    ));
+                }
                 Tok::Ident(word) => {
                     // Look past newlines for `NAME ->`, or for an item
                     // keyword at the start of a line (a missing `}`).
@@ -741,11 +810,26 @@ impl Parser {
         Ok(Alt { elements, span })
     }
 
+    fn else_without_conditional(&mut self, note: &str) -> Bail {
+        let span = self.span();
+        self.diags.push(
+            Diagnostic::error("E0006", span, "`else` without a conditional")
+                .with_label("no `(σ <> β` before this `else`")
+                .with_note(note.to_string()),
+        );
+        Bail
+    }
+
     fn element(&mut self) -> PResult<Element> {
         match self.peek().clone() {
             Tok::Ident(text) => {
                 let span = self.bump().span;
-                Ok(Element::Name(Name { text, span }))
+                let name = Name { text, span };
+                if RESERVED.contains(&name.text.as_str()) {
+                    self.refuse_keyword(&name, "a nonterminal");
+                    return Err(Bail);
+                }
+                Ok(Element::Name(name))
             }
             Tok::Not => {
                 let start = self.bump().span;
@@ -770,6 +854,19 @@ impl Parser {
                     self.bump(); // the diamond
                     let body = self.alt(AltEnd::Paren)?;
                     self.skip_newlines();
+                    let else_body = if self.is_ident("else") {
+                        self.bump();
+                        let b = self.alt(AltEnd::Paren)?;
+                        self.skip_newlines();
+                        Some(b)
+                    } else {
+                        None
+                    };
+                    if self.is_ident("else") {
+                        return Err(self.else_without_conditional(
+                            "a conditional has at most one `else`: `(σ <> β else γ)`; for more cases nest them: `(σ <> β else (τ <> γ else δ))`",
+                        ));
+                    }
                     if *self.peek() == Tok::Comma {
                         let span = self.span();
                         self.diags.push(Diagnostic::error(
@@ -783,6 +880,7 @@ impl Parser {
                     Element::Conditional {
                         cond,
                         body,
+                        else_body,
                         span: start.to(end),
                     }
                 } else {
@@ -792,6 +890,11 @@ impl Parser {
                         self.bump();
                         branches.push(self.alt(AltEnd::Paren)?);
                         self.skip_newlines();
+                    }
+                    if self.is_ident("else") {
+                        return Err(self.else_without_conditional(
+                            "this is a parallel string; an else branch belongs to a conditional `(σ <> β else γ)`",
+                        ));
                     }
                     let end = self.expect(Tok::RParen, "`,` or `)` in a parallel string")?;
                     let span = start.to(end);
@@ -811,6 +914,238 @@ impl Parser {
                 Ok(el)
             }
             _ => Err(self.error_here("a name, `C_t`, `(` or the end of the production")),
+        }
+    }
+
+    // ---- properties (spec Section 7) ----
+
+    /// `property NAME = FORMULA;`
+    fn property(&mut self) -> PResult<PropertyDecl> {
+        let kw = self.bump().span;
+        let name = self.name("a property name")?;
+        self.refuse_keyword(&name, "a property");
+        self.skip_newlines();
+        self.expect(Tok::Assign, "`=` after the property's name")?;
+        let formula = self.formula()?;
+        self.skip_newlines();
+        match self.peek() {
+            Tok::Semi => {
+                let end = self.bump().span;
+                Ok(PropertyDecl {
+                    name,
+                    formula,
+                    span: kw.to(end),
+                })
+            }
+            Tok::RParen => Err(self.unmatched_paren()),
+            _ => Err(self.formula_ended("`;` after the property's formula")),
+        }
+    }
+
+    /// A formula that is the whole input (`--property`).
+    fn formula_alone(&mut self) -> PResult<Formula> {
+        self.skip_newlines();
+        let f = self.formula()?;
+        self.skip_newlines();
+        if *self.peek() == Tok::Semi {
+            self.bump();
+            self.skip_newlines();
+        }
+        match self.peek() {
+            Tok::Eof => Ok(f),
+            Tok::RParen => Err(self.unmatched_paren()),
+            _ => Err(self.formula_ended("the end of the formula")),
+        }
+    }
+
+    /// After a whole formula, something that cannot continue it.
+    fn formula_ended(&mut self, expected: &str) -> Bail {
+        let starts_formula = matches!(self.peek(), Tok::Ident(_) | Tok::Not | Tok::LParen);
+        let b = self.error_here(expected);
+        if starts_formula && let Some(d) = self.diags.last_mut() {
+            d.notes.push(
+                "formulas are combined with `and`, `or`, `->`, `until` or `since`".to_string(),
+            );
+        }
+        b
+    }
+
+    fn unmatched_paren(&mut self) -> Bail {
+        let span = self.span();
+        self.diags.push(
+            Diagnostic::error(
+                "E0007",
+                span,
+                "unbalanced parentheses: this `)` closes nothing",
+            )
+            .with_label("no `(` to match"),
+        );
+        Bail
+    }
+
+    /// `formula := implication`; newlines are insignificant inside a formula.
+    fn formula(&mut self) -> PResult<Formula> {
+        self.enter()?;
+        let f = self.implication()?;
+        self.leave();
+        Ok(f)
+    }
+
+    fn binary(op: BinaryOp, lhs: Formula, rhs: Formula) -> Formula {
+        let span = lhs.span().to(rhs.span());
+        Formula::Binary {
+            op,
+            lhs: Box::new(lhs),
+            rhs: Box::new(rhs),
+            span,
+        }
+    }
+
+    fn at_word(&mut self, word: &str) -> bool {
+        self.skip_newlines();
+        self.is_ident(word)
+    }
+
+    // implication := disjunction [ "->" implication ]   (right-associative)
+    fn implication(&mut self) -> PResult<Formula> {
+        let lhs = self.disjunction()?;
+        self.skip_newlines();
+        if *self.peek() != Tok::Arrow {
+            return Ok(lhs);
+        }
+        self.bump();
+        self.enter()?;
+        let rhs = self.implication()?;
+        self.leave();
+        Ok(Self::binary(BinaryOp::Implies, lhs, rhs))
+    }
+
+    // disjunction := conjunction { "or" conjunction }
+    fn disjunction(&mut self) -> PResult<Formula> {
+        let mut lhs = self.conjunction()?;
+        while self.at_word("or") {
+            self.bump();
+            let rhs = self.conjunction()?;
+            lhs = Self::binary(BinaryOp::Or, lhs, rhs);
+        }
+        Ok(lhs)
+    }
+
+    // conjunction := temporal { "and" temporal }
+    fn conjunction(&mut self) -> PResult<Formula> {
+        let mut lhs = self.temporal()?;
+        while self.at_word("and") {
+            self.bump();
+            let rhs = self.temporal()?;
+            lhs = Self::binary(BinaryOp::And, lhs, rhs);
+        }
+        Ok(lhs)
+    }
+
+    // temporal := unary [ ("until" | "since") temporal ]   (right-associative)
+    fn temporal(&mut self) -> PResult<Formula> {
+        let lhs = self.formula_unary()?;
+        let op = if self.at_word("until") {
+            BinaryOp::Until
+        } else if self.at_word("since") {
+            BinaryOp::Since
+        } else {
+            return Ok(lhs);
+        };
+        self.bump();
+        self.enter()?;
+        let rhs = self.temporal()?;
+        self.leave();
+        Ok(Self::binary(op, lhs, rhs))
+    }
+
+    // unary := OP unary | "(" formula ")" | "true" | "false" | OUTCOME | LABEL
+    fn formula_unary(&mut self) -> PResult<Formula> {
+        const EXPECTED: &str = "a formula (an event label such as `C_P` or `¬I_Q`, `success`, `true`, `not`, `always`, `(`...)";
+        self.skip_newlines();
+        match self.peek().clone() {
+            Tok::Ident(word) => {
+                if let Some(op) = UnaryOp::ALL.into_iter().find(|op| op.as_str() == word) {
+                    let start = self.bump().span;
+                    self.enter()?;
+                    let arg = self.formula_unary()?;
+                    self.leave();
+                    let span = start.to(arg.span());
+                    return Ok(Formula::Unary {
+                        op,
+                        arg: Box::new(arg),
+                        span,
+                    });
+                }
+                let outcome = match word.as_str() {
+                    "success" => Some(OutcomeName::Success),
+                    "failure" => Some(OutcomeName::Failure),
+                    "nonterminating" => Some(OutcomeName::Nonterminating),
+                    _ => None,
+                };
+                if let Some(o) = outcome {
+                    return Ok(Formula::Outcome(o, self.bump().span));
+                }
+                match word.as_str() {
+                    "true" | "false" => Ok(Formula::Const(word == "true", self.bump().span)),
+                    "and" | "or" | "until" | "since" => Err(self.error_here(EXPECTED)),
+                    _ => {
+                        let span = self.bump().span;
+                        Ok(Formula::Label(Name { text: word, span }))
+                    }
+                }
+            }
+            Tok::Not => {
+                let not = self.span();
+                let next = self.toks.get(self.pos + 1).cloned();
+                match next {
+                    Some(Token {
+                        tok: Tok::Ident(name),
+                        span,
+                    }) if span.start == not.end => {
+                        self.bump();
+                        self.bump();
+                        Ok(Formula::Label(Name {
+                            text: format!("¬{name}"),
+                            span: not.to(span),
+                        }))
+                    }
+                    _ => {
+                        self.diags.push(
+                            Diagnostic::error(
+                                "E0008",
+                                not,
+                                "`¬` in a formula is part of an event label, written directly before its name",
+                            )
+                            .with_label("not directly before a name")
+                            .with_note("`¬I_Q` is the event of `Q`'s invariant breaking; to negate a formula write `not`, as in `not eventually C_R`"),
+                        );
+                        Err(Bail)
+                    }
+                }
+            }
+            Tok::LParen => {
+                let open = self.bump().span;
+                let inner = self.formula()?;
+                self.skip_newlines();
+                if *self.peek() == Tok::RParen {
+                    self.bump();
+                    return Ok(inner);
+                }
+                let here = self.span();
+                let found = self.peek().describe();
+                self.diags.push(
+                    Diagnostic::error(
+                        "E0007",
+                        open,
+                        "unbalanced parentheses: this `(` is not closed",
+                    )
+                    .with_label("not closed")
+                    .with_secondary(here, format!("expected `)` before {found}")),
+                );
+                Err(Bail)
+            }
+            _ => Err(self.error_here(EXPECTED)),
         }
     }
 }

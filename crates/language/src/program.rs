@@ -1,7 +1,7 @@
 //! The resolved program: every name bound to a task, condition, grammar or
 //! nonterminal, with ids instead of strings. Produced by [`crate::resolve`].
 
-use crate::ast::{Call, Level, Pred};
+use crate::ast::{Call, Formula, Level, Pred};
 use crate::span::Span;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -21,6 +21,18 @@ pub struct Program {
     pub grammars: Vec<Grammar>,
     pub nonterminals: Vec<Nonterminal>,
     pub main: Main,
+    /// `property NAME = FORMULA;` items, in file order (spec Section 7).
+    pub properties: Vec<Property>,
+}
+
+/// A property of the program: a formula every trace must satisfy. Its labels are ones
+/// the program can emit ([`Program::event_labels`]).
+#[derive(Debug, Clone)]
+pub struct Property {
+    pub name: String,
+    /// The name's span.
+    pub span: Span,
+    pub formula: Formula,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -104,9 +116,11 @@ pub enum CondRef {
 pub enum Element {
     Nonterminal(NtId, Span),
     Servo(TaskId, Span),
+    /// `(σ <> β)`, or `(σ <> β else γ)` with `else_body`.
     Conditional {
         cond: CondRef,
         body: Alt,
+        else_body: Option<Alt>,
         span: Span,
     },
     Parallel(Vec<Alt>, Span),
@@ -148,6 +162,58 @@ impl Program {
             Main::Grammar(g) => &self.grammar(g).name,
             Main::Task(t) => &self.task(t).name,
         }
+    }
+
+    /// Every event label the program can emit, as traces spell them: `C_t`, `G_t`,
+    /// `¬I_t`, `¬G_t` of every task, `σ` and `¬σ` of every declared condition, and `I_t`
+    /// where a conditional tests a task's invariant. The labels a property may name.
+    pub fn event_labels(&self) -> std::collections::BTreeSet<String> {
+        let mut out = std::collections::BTreeSet::new();
+        for t in &self.tasks {
+            for prefix in ["C_", "G_", "¬I_", "¬G_"] {
+                out.insert(format!("{prefix}{}", t.name));
+            }
+        }
+        for c in &self.conditions {
+            out.insert(c.name.clone());
+            out.insert(format!("¬{}", c.name));
+        }
+        fn conds(
+            elems: &[Element],
+            program: &Program,
+            out: &mut std::collections::BTreeSet<String>,
+        ) {
+            for e in elems {
+                match e {
+                    Element::Conditional {
+                        cond,
+                        body,
+                        else_body,
+                        ..
+                    } => {
+                        let name = program.cond_name(*cond);
+                        out.insert(format!("¬{name}"));
+                        out.insert(name);
+                        conds(&body.elements, program, out);
+                        if let Some(b) = else_body {
+                            conds(&b.elements, program, out);
+                        }
+                    }
+                    Element::Parallel(bs, _) => {
+                        for b in bs {
+                            conds(&b.elements, program, out);
+                        }
+                    }
+                    Element::Nonterminal(..) | Element::Servo(..) => {}
+                }
+            }
+        }
+        for nt in &self.nonterminals {
+            for a in &nt.alts {
+                conds(&a.elements, self, &mut out);
+            }
+        }
+        out
     }
 
     /// The event label of a condition being true (`σ`, `G_t`, `I_t`).

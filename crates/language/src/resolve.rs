@@ -47,6 +47,7 @@ impl Resolver {
                 Item::Task(t) => ("task", &t.name),
                 Item::Condition(c) => ("condition", &c.name),
                 Item::Grammar(g) => ("grammar", &g.name),
+                Item::Property(p) => ("property", &p.name),
                 Item::Main(_) => continue,
             };
             if let Some(first) = spans.get(&(kind, name.text.clone())) {
@@ -68,7 +69,7 @@ impl Resolver {
                     let id = GrammarId(self.grammars.len() as u32);
                     self.grammars.insert(name.text.clone(), id);
                 }
-                Item::Main(_) => {}
+                Item::Main(_) | Item::Property(_) => {}
             }
         }
         // A condition named like a task's goal or invariant would make `G_t` ambiguous.
@@ -190,15 +191,30 @@ impl Resolver {
         let main = self
             .main(file, &mains, &grammars)
             .or_else(|| (!grammars.is_empty()).then_some(Main::Grammar(GrammarId(0))));
-        let program = Program {
+        let mut program = Program {
             tasks,
             conditions,
             grammars,
             nonterminals,
             main: main?,
+            properties: Vec::new(),
         };
         if program.grammars.iter().any(|g| g.start.0 == u32::MAX) {
             return None;
+        }
+        let labels = program.event_labels();
+        let mut seen_property = std::collections::HashSet::new();
+        for item in &file.items {
+            if let Item::Property(p) = item
+                && seen_property.insert(p.name.text.clone())
+            {
+                self.diags.extend(check_labels(&p.formula, &labels));
+                program.properties.push(Property {
+                    name: p.name.text.clone(),
+                    span: p.name.span,
+                    formula: p.formula.clone(),
+                });
+            }
         }
         Some(program)
     }
@@ -417,12 +433,19 @@ impl Resolver {
                     .collect(),
                 *span,
             )),
-            ast::Element::Conditional { cond, body, span } => {
+            ast::Element::Conditional {
+                cond,
+                body,
+                else_body,
+                span,
+            } => {
                 let body = self.alt(body, local, grammar);
+                let else_body = else_body.as_ref().map(|b| self.alt(b, local, grammar));
                 match self.predicate(&cond.text) {
                     Some(c) => Some(Element::Conditional {
                         cond: c,
                         body,
+                        else_body,
                         span: *span,
                     }),
                     None => {
@@ -462,6 +485,49 @@ impl Resolver {
         }
         None
     }
+}
+
+/// Every label of a formula must be one the program can emit (`labels`, from
+/// [`Program::event_labels`]): the errors, one per unknown label, with a hint.
+pub fn check_labels(
+    formula: &ast::Formula,
+    labels: &std::collections::BTreeSet<String>,
+) -> Vec<Diagnostic> {
+    let mut out = Vec::new();
+    for name in formula.labels() {
+        if labels.contains(&name.text) {
+            continue;
+        }
+        let mut d = Diagnostic::error(
+            "E0150",
+            name.span,
+            format!("unknown event `{}` in a property", name.text),
+        )
+        .with_label("the program never emits this event");
+        let bare = name.text.trim_start_matches('¬');
+        let task_events = |t: &str| {
+            format!("the events of task `{t}` are `C_{t}`, `G_{t}`, `¬I_{t}` and `¬G_{t}`")
+        };
+        if labels.contains(&format!("C_{bare}")) {
+            d = d.with_note(task_events(bare));
+        } else if let Some(t) = bare.strip_prefix("I_")
+            && labels.contains(&format!("C_{t}"))
+            && !name.text.starts_with('¬')
+        {
+            d = d.with_note(format!(
+                "`I_{t}` is an event only where a conditional `(I_{t} <> β)` tests it; the invariant breaking is `¬I_{t}`"
+            ));
+        } else if let Some(s) = suggest(&name.text, labels.iter().map(String::as_str)) {
+            d = d.with_note(format!("did you mean `{s}`?"));
+        } else if ast::FORMULA_KEYWORDS
+            .iter()
+            .any(|k| name.text.eq_ignore_ascii_case(k))
+        {
+            d = d.with_note("formula keywords are written in lower case");
+        }
+        out.push(d);
+    }
+    out
 }
 
 fn task_of_predicate_name(name: &str) -> Option<&str> {
