@@ -27,20 +27,23 @@ pub struct Facts {
     pub main_productive: bool,
 }
 
-/// Analyse a program; returns the facts and the diagnostics (errors for
-/// derivation loops, warnings for the rest).
-pub fn analyse(program: &Program, lang: &Language) -> (Facts, Vec<Diagnostic>) {
+/// The facts of the language in which the events marked in `dead` (by label) never
+/// happen: what can still be reached when, say, a task whose goal is `false` never
+/// succeeds. With no event marked, the facts of [`analyse`].
+pub fn facts_avoiding(lang: &Language, dead: &[bool]) -> Facts {
+    compute(lang, dead).1
+}
+
+fn compute<'l>(lang: &'l Language, dead: &'l [bool]) -> (Analyser<'l>, Facts, Vec<bool>) {
     let n = lang.nts.len();
     let mut a = Analyser {
         lang,
+        dead,
         nullable: vec![false; n],
         productive: vec![false; n],
         last: vec![BTreeSet::new(); n],
     };
     a.fixpoints();
-    let mut diags = Vec::new();
-    loops(program, lang, &a, &mut diags);
-
     // Reachability: syntactic (referenced) and semantic (live).
     let mut referenced = vec![false; n];
     let mut live = vec![false; n];
@@ -48,6 +51,34 @@ pub fn analyse(program: &Program, lang: &Language) -> (Facts, Vec<Diagnostic>) {
     let mut used_task = vec![false; lang.tasks.len()];
     a.walk(lang.main_alt, false, &mut referenced, &mut used_task);
     a.walk(lang.main_alt, true, &mut live, &mut startable);
+    let finite = !a.has_live_cycle(&live);
+    let main_elem = &lang.alts[lang.main_alt as usize][0];
+    let facts = Facts {
+        main_last: a.elem_last(main_elem),
+        main_nullable: a.elem_nullable(main_elem),
+        main_productive: a.elem_productive(main_elem),
+        nullable: a.nullable.clone(),
+        productive: a.productive.clone(),
+        referenced,
+        live,
+        startable,
+        finite,
+    };
+    (a, facts, used_task)
+}
+
+/// Analyse a program; returns the facts and the diagnostics (errors for
+/// derivation loops, warnings for the rest).
+pub fn analyse(program: &Program, lang: &Language) -> (Facts, Vec<Diagnostic>) {
+    let (a, facts, used_task) = compute(lang, &[]);
+    let mut diags = Vec::new();
+    loops(program, lang, &a, &mut diags);
+    let Facts {
+        referenced,
+        live,
+        startable,
+        ..
+    } = &facts;
 
     for (i, nt) in program.nonterminals.iter().enumerate() {
         if !referenced[i] {
@@ -122,28 +153,22 @@ pub fn analyse(program: &Program, lang: &Language) -> (Facts, Vec<Diagnostic>) {
         }
     }
     levels(program, &mut diags);
-
-    let finite = !a.has_live_cycle(&live);
-    let main_elem = &lang.alts[lang.main_alt as usize][0];
-    let facts = Facts {
-        main_last: a.elem_last(main_elem),
-        main_nullable: a.elem_nullable(main_elem),
-        main_productive: a.elem_productive(main_elem),
-        nullable: a.nullable,
-        productive: a.productive,
-        referenced,
-        live,
-        startable,
-        finite,
-    };
     (facts, diags)
 }
 
 fn alt_uses_condition(elems: &[Element], cond: u32) -> bool {
     elems.iter().any(|e| match e {
-        Element::Conditional { cond: c, body, .. } => {
+        Element::Conditional {
+            cond: c,
+            body,
+            else_body,
+            ..
+        } => {
             *c == taskgram_language::CondRef::Named(taskgram_language::ConditionId(cond))
                 || alt_uses_condition(&body.elements, cond)
+                || else_body
+                    .as_ref()
+                    .is_some_and(|b| alt_uses_condition(&b.elements, cond))
         }
         Element::Parallel(bs, _) => bs.iter().any(|b| alt_uses_condition(&b.elements, cond)),
         _ => false,
@@ -152,12 +177,18 @@ fn alt_uses_condition(elems: &[Element], cond: u32) -> bool {
 
 struct Analyser<'l> {
     lang: &'l Language,
+    /// Events (by label) that never happen; empty for the spec's language.
+    dead: &'l [bool],
     nullable: Vec<bool>,
     productive: Vec<bool>,
     last: Vec<BTreeSet<Label>>,
 }
 
 impl Analyser<'_> {
+    fn is_dead(&self, l: Label) -> bool {
+        self.dead.get(l.0 as usize).copied().unwrap_or(false)
+    }
+
     fn fixpoints(&mut self) {
         loop {
             let mut changed = false;
@@ -210,12 +241,24 @@ impl Analyser<'_> {
     fn elem_productive(&self, e: &Elem) -> bool {
         match e {
             Elem::Nt(n) => self.productive[*n as usize],
-            Elem::Servo(t) => match self.lang.tasks[*t as usize].composite {
-                Some(start) => self.productive[start as usize],
-                None => true,
-            },
-            // `¬σ` always succeeds.
-            Elem::Cond { .. } => true,
+            Elem::Servo(t) => {
+                let task = &self.lang.tasks[*t as usize];
+                !self.is_dead(task.goal)
+                    && match task.composite {
+                        Some(start) => self.productive[start as usize],
+                        None => true,
+                    }
+            }
+            // Without an else branch `¬σ` alone succeeds.
+            Elem::Cond {
+                yes,
+                no,
+                body,
+                else_body,
+            } => {
+                (!self.is_dead(*yes) && self.alt_productive(*body))
+                    || (!self.is_dead(*no) && else_body.is_none_or(|b| self.alt_productive(b)))
+            }
             Elem::Par(bs) => bs.iter().all(|b| self.alt_productive(*b)),
         }
     }
@@ -245,9 +288,27 @@ impl Analyser<'_> {
                     out.insert(self.lang.tasks[*t as usize].goal);
                 }
             }
-            Elem::Cond { yes, no, body } => {
-                out.insert(*no);
-                if self.alt_productive(*body) {
+            Elem::Cond {
+                yes,
+                no,
+                body,
+                else_body,
+            } => {
+                if !self.is_dead(*no) {
+                    match else_body {
+                        None => {
+                            out.insert(*no);
+                        }
+                        Some(b) if self.alt_productive(*b) => {
+                            out.extend(self.alt_last(*b));
+                            if self.alt_nullable(*b) {
+                                out.insert(*no);
+                            }
+                        }
+                        Some(_) => {}
+                    }
+                }
+                if !self.is_dead(*yes) && self.alt_productive(*body) {
                     out.extend(self.alt_last(*body));
                     if self.alt_nullable(*body) {
                         out.insert(*yes);
@@ -292,7 +353,21 @@ impl Analyser<'_> {
                             stack.extend(self.lang.nts[start as usize].iter().copied());
                         }
                     }
-                    Elem::Cond { body, .. } => stack.push(*body),
+                    Elem::Cond {
+                        yes,
+                        no,
+                        body,
+                        else_body,
+                    } => {
+                        if !semantic || !self.is_dead(*yes) {
+                            stack.push(*body);
+                        }
+                        if let Some(b) = else_body
+                            && (!semantic || !self.is_dead(*no))
+                        {
+                            stack.push(*b);
+                        }
+                    }
                     Elem::Par(bs) => stack.extend(bs.iter().copied()),
                 }
                 if semantic && !self.elem_productive(e) {
@@ -318,7 +393,21 @@ impl Analyser<'_> {
                             out.push(s);
                         }
                     }
-                    Elem::Cond { body, .. } => stack.push(*body),
+                    Elem::Cond {
+                        yes,
+                        no,
+                        body,
+                        else_body,
+                    } => {
+                        if !self.is_dead(*yes) {
+                            stack.push(*body);
+                        }
+                        if let Some(b) = else_body
+                            && !self.is_dead(*no)
+                        {
+                            stack.push(*b);
+                        }
+                    }
                     Elem::Par(bs) => stack.extend(bs.iter().copied()),
                 }
                 if !self.elem_productive(e) {
@@ -553,7 +642,14 @@ fn collect_uses(
         match e {
             Element::Nonterminal(n, _) => stack.push(*n),
             Element::Servo(t, s) => uses.push((*t, *s)),
-            Element::Conditional { body, .. } => collect_uses(&body.elements, stack, uses),
+            Element::Conditional {
+                body, else_body, ..
+            } => {
+                collect_uses(&body.elements, stack, uses);
+                if let Some(b) = else_body {
+                    collect_uses(&b.elements, stack, uses);
+                }
+            }
             Element::Parallel(bs, _) => {
                 for b in bs {
                     collect_uses(&b.elements, stack, uses);

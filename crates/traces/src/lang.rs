@@ -53,7 +53,13 @@ pub enum LabelKind {
 pub enum Elem {
     Nt(u32),
     Servo(u32),
-    Cond { yes: Label, no: Label, body: u32 },
+    /// `(σ <> β)`, or `(σ <> β else γ)` when `else_body` is the alternative γ.
+    Cond {
+        yes: Label,
+        no: Label,
+        body: u32,
+        else_body: Option<u32>,
+    },
     Par(Box<[u32]>),
 }
 
@@ -151,7 +157,12 @@ impl Language {
             .map(|e| match e {
                 tl::Element::Nonterminal(n, _) => Elem::Nt(n.0),
                 tl::Element::Servo(t, _) => Elem::Servo(t.0),
-                tl::Element::Conditional { cond, body, .. } => {
+                tl::Element::Conditional {
+                    cond,
+                    body,
+                    else_body,
+                    ..
+                } => {
                     let name = program.cond_name(*cond);
                     let task = match cond {
                         CondRef::Named(_) => None,
@@ -161,7 +172,13 @@ impl Language {
                     let no = self.intern(&format!("¬{name}"), LabelKind::CondFalse, task);
                     self.cond_false[no.0 as usize] = true;
                     let body = self.alt(program, body);
-                    Elem::Cond { yes, no, body }
+                    let else_body = else_body.as_ref().map(|b| self.alt(program, b));
+                    Elem::Cond {
+                        yes,
+                        no,
+                        body,
+                        else_body,
+                    }
                 }
                 tl::Element::Parallel(branches, _) => {
                     Elem::Par(branches.iter().map(|b| self.alt(program, b)).collect())

@@ -73,8 +73,13 @@ enum Frame {
     Start(u32),
     /// Primitive servo `t` running: waiting for `G_t` or `¬I_t`.
     Run(u32),
-    /// Waiting for `σ` or `¬σ`.
-    Cond { yes: Label, no: Label, body: u32 },
+    /// Waiting for `σ` (then `body`) or `¬σ` (then `else_body`, if any).
+    Cond {
+        yes: Label,
+        no: Label,
+        body: u32,
+        else_body: Option<u32>,
+    },
     /// Branch configurations of a parallel string.
     Par(Box<[Conf]>),
     /// Composite task `T`'s grammar has succeeded: waiting for `G_T` or `¬G_T`.
@@ -238,28 +243,26 @@ impl<'l> Machine<'l> {
                         let s = self.cons(Frame::Start(t), rest);
                         out.push(s);
                     }
-                    Elem::Cond { yes, no, body } => {
-                        let s = self.cons(Frame::Cond { yes, no, body }, rest);
+                    Elem::Cond {
+                        yes,
+                        no,
+                        body,
+                        else_body,
+                    } => {
+                        let s = self.cons(
+                            Frame::Cond {
+                                yes,
+                                no,
+                                body,
+                                else_body,
+                            },
+                            rest,
+                        );
                         out.push(s);
                     }
                     Elem::Par(branches) => {
-                        let mut sets = Vec::with_capacity(branches.len());
-                        for b in branches.iter() {
-                            let start = self.push_alt(*b, EMPTY);
-                            let mut set = Vec::new();
-                            self.close(start, &mut set);
-                            sets.push(set);
-                        }
-                        let combos = sets
-                            .iter()
-                            .fold(1u64, |n, s| n.saturating_mul(s.len() as u64));
-                        if !self.charge(combos) {
-                            return;
-                        }
                         let mut results = Vec::new();
-                        for combo in product(&sets) {
-                            self.finish_par(combo, rest, &mut results);
-                        }
+                        self.start_par(&branches, rest, &mut results);
                         for r in results {
                             self.close_into(r, out, seen);
                         }
@@ -275,6 +278,42 @@ impl<'l> Machine<'l> {
             }
             _ => out.push(c),
         }
+    }
+
+    /// The configurations of a parallel string of `branches` just started, continuing
+    /// with `tail` (before closing them: one may be `tail` itself, when every branch is
+    /// empty).
+    fn start_par(&mut self, branches: &[u32], tail: Conf, results: &mut Vec<Conf>) {
+        let mut sets = Vec::with_capacity(branches.len());
+        for b in branches.iter() {
+            let start = self.push_alt(*b, EMPTY);
+            let mut set = Vec::new();
+            self.close(start, &mut set);
+            sets.push(set);
+        }
+        let combos = sets
+            .iter()
+            .fold(1u64, |n, s| n.saturating_mul(s.len() as u64));
+        if !self.charge(combos) {
+            return;
+        }
+        for combo in product(&sets) {
+            self.finish_par(combo, tail, results);
+        }
+    }
+
+    /// The head-normal configurations of the parallel string `branches` alone (nothing
+    /// after it): what the product of [`crate::verify`] explores to summarize one.
+    pub fn parallel_initial(&mut self, branches: &[u32]) -> Vec<Conf> {
+        let mut started = Vec::new();
+        self.start_par(branches, EMPTY, &mut started);
+        let mut out = Vec::new();
+        for c in started {
+            self.close(c, &mut out);
+        }
+        out.sort_unstable();
+        out.dedup();
+        out
     }
 
     /// A parallel string with these branch states, continuing with `tail`:
@@ -329,12 +368,20 @@ impl<'l> Machine<'l> {
                     next.push(FAILED);
                 }
             }
-            Frame::Cond { yes, no, body } => {
+            Frame::Cond {
+                yes,
+                no,
+                body,
+                else_body,
+            } => {
                 if yes == e {
                     next.push(self.push_alt(body, node.tail));
                 }
                 if no == e {
-                    next.push(node.tail);
+                    next.push(match else_body {
+                        Some(b) => self.push_alt(b, node.tail),
+                        None => node.tail,
+                    });
                 }
             }
             Frame::CompEnd(t) => {

@@ -123,6 +123,13 @@ impl OutcomePoint {
 /// Every outcome point the program can reach, computed from the grammar
 /// alone (no enumeration).
 pub fn predicted_points(lang: &Language, facts: &Facts) -> Vec<OutcomePoint> {
+    points_avoiding(lang, facts, &[])
+}
+
+/// The outcome points of the language in which the events marked in `dead` never
+/// happen; `facts` must be [`crate::analysis::facts_avoiding`] of the same `dead`.
+pub fn points_avoiding(lang: &Language, facts: &Facts, dead: &[bool]) -> Vec<OutcomePoint> {
+    let is_dead = |l: Label| dead.get(l.0 as usize).copied().unwrap_or(false);
     let mut out = BTreeSet::new();
     if facts.main_productive
         && (facts.main_nullable || facts.main_last.iter().any(|l| !lang.is_cond_false(*l)))
@@ -142,14 +149,16 @@ pub fn predicted_points(lang: &Language, facts: &Facts) -> Vec<OutcomePoint> {
         }
         match info.composite {
             None => {
-                out.insert(OutcomePoint::InvariantBroken(t as u32));
+                if !is_dead(info.broken) {
+                    out.insert(OutcomePoint::InvariantBroken(t as u32));
+                }
                 out.insert(OutcomePoint::Nonterminating(t as u32));
             }
             Some(start) => {
-                if facts.productive[start as usize] {
+                if facts.productive[start as usize] && !is_dead(info.goal_failed) {
                     out.insert(OutcomePoint::GoalFailed(t as u32));
                 }
-                if grammar_can_run(lang, facts, start) {
+                if !is_dead(info.broken) && grammar_can_run(lang, facts, start, &is_dead) {
                     out.insert(OutcomePoint::InvariantBroken(t as u32));
                 }
             }
@@ -159,7 +168,12 @@ pub fn predicted_points(lang: &Language, facts: &Facts) -> Vec<OutcomePoint> {
 }
 
 /// Whether a primitive servo can start inside the grammar rooted at `start`.
-fn grammar_can_run(lang: &Language, facts: &Facts, start: u32) -> bool {
+fn grammar_can_run(
+    lang: &Language,
+    facts: &Facts,
+    start: u32,
+    is_dead: &dyn Fn(Label) -> bool,
+) -> bool {
     // A primitive servo inside, reachable from `start`: walk the live
     // reference graph restricted to that grammar's derivations.
     let mut seen = vec![false; lang.nts.len()];
@@ -181,11 +195,27 @@ fn grammar_can_run(lang: &Language, facts: &Facts, start: u32) -> bool {
                         Some(s) => stack.push(s),
                     },
                     crate::lang::Elem::Nt(n) => stack.push(*n),
-                    crate::lang::Elem::Cond { body, .. } => alts.push(*body),
+                    crate::lang::Elem::Cond {
+                        yes,
+                        no,
+                        body,
+                        else_body,
+                    } => {
+                        if !is_dead(*yes) {
+                            alts.push(*body);
+                        }
+                        if let Some(b) = else_body
+                            && !is_dead(*no)
+                        {
+                            alts.push(*b);
+                        }
+                    }
                     crate::lang::Elem::Par(bs) => alts.extend(bs.iter().copied()),
                 }
+                // What comes after an element runs only when the element can succeed.
                 let productive = match e {
                     crate::lang::Elem::Nt(n) => facts.productive[*n as usize],
+                    crate::lang::Elem::Servo(t) => !is_dead(lang.tasks[*t as usize].goal),
                     _ => true,
                 };
                 if !productive {
@@ -266,4 +296,179 @@ pub fn shortest_examples(
         len += 1;
     }
     found
+}
+
+/// An outcome point of the predicted language that cannot happen when the program runs:
+/// every trace ending there needs an event that a constant predicate rules out (a task
+/// whose invariant is `true` never gives `¬I_t`; one whose goal is `false` never `G_t`).
+/// Coverage should not ask a suite to realize it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ImpossiblePoint {
+    pub point: OutcomePoint,
+    /// Why, in words: ``the invariant of `P` is `true`, so `¬I_P` never happens``.
+    pub reason: String,
+}
+
+/// An event that never happens, because the predicate deciding it is constant.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DeadEvent {
+    pub label: Label,
+    /// ``the goal of `H` is `false` ``.
+    pub reason: String,
+    /// The constant predicate.
+    pub span: taskgram_language::Span,
+}
+
+/// The value of a predicate that does not depend on the world: `true`, `not false`,
+/// `x and false`...
+pub fn constant(p: &taskgram_language::ast::Pred) -> Option<bool> {
+    use taskgram_language::ast::Pred;
+    match p {
+        Pred::Const(b, _) => Some(*b),
+        Pred::Not(x, _) => constant(x).map(|b| !b),
+        Pred::And(a, b, _) => match (constant(a), constant(b)) {
+            (Some(false), _) | (_, Some(false)) => Some(false),
+            (Some(true), Some(true)) => Some(true),
+            _ => None,
+        },
+        Pred::Or(a, b, _) => match (constant(a), constant(b)) {
+            (Some(true), _) | (_, Some(true)) => Some(true),
+            (Some(false), Some(false)) => Some(false),
+            _ => None,
+        },
+        _ => None,
+    }
+}
+
+/// The events of the language that constant predicates rule out: `¬I_t` of a task whose
+/// invariant is constantly true, `G_t` of one whose goal is constantly false, `¬G_T` of a
+/// composite whose goal is constantly true, `¬σ` / `σ` of a condition constantly true /
+/// false. Conditions on `G_t` and `I_t` share these labels, and are ruled out with them.
+pub fn dead_events(program: &taskgram_language::Program, lang: &Language) -> Vec<DeadEvent> {
+    let mut out = Vec::new();
+    let mut push = |name: String, reason: String, span| {
+        if let Some(label) = lang.label(&name)
+            && !out.iter().any(|d: &DeadEvent| d.label == label)
+        {
+            out.push(DeadEvent {
+                label,
+                reason,
+                span,
+            });
+        }
+    };
+    for t in &program.tasks {
+        if let Some(p) = &t.invariant
+            && constant(p) == Some(true)
+        {
+            push(
+                format!("¬I_{}", t.name),
+                format!("the invariant of `{}` is `true`", t.name),
+                p.span(),
+            );
+        }
+        if let Some(p) = &t.goal {
+            match constant(p) {
+                Some(false) => push(
+                    format!("G_{}", t.name),
+                    format!("the goal of `{}` is `false`", t.name),
+                    p.span(),
+                ),
+                Some(true) if t.is_composite() => push(
+                    format!("¬G_{}", t.name),
+                    format!("the goal of `{}` is `true`", t.name),
+                    p.span(),
+                ),
+                _ => {}
+            }
+        }
+    }
+    for c in &program.conditions {
+        if let Some(p) = &c.pred
+            && let Some(v) = constant(p)
+        {
+            let (label, word) = if v {
+                (format!("¬{}", c.name), "true")
+            } else {
+                (c.name.clone(), "false")
+            };
+            push(
+                label,
+                format!("condition `{}` is `{word}`", c.name),
+                p.span(),
+            );
+        }
+    }
+    out
+}
+
+/// The outcome points among `points` that no run can reach, given the events that never
+/// happen: the points of the language without those events are the possible ones.
+pub fn impossible_points(
+    lang: &Language,
+    points: &[OutcomePoint],
+    dead: &[DeadEvent],
+) -> Vec<ImpossiblePoint> {
+    if dead.is_empty() {
+        return Vec::new();
+    }
+    let mask = |events: &[&DeadEvent]| {
+        let mut m = vec![false; lang.label_count()];
+        for d in events {
+            m[d.label.0 as usize] = true;
+        }
+        m
+    };
+    let reachable = |events: &[&DeadEvent]| {
+        let m = mask(events);
+        let facts = crate::analysis::facts_avoiding(lang, &m);
+        points_avoiding(lang, &facts, &m)
+    };
+    let all: Vec<&DeadEvent> = dead.iter().collect();
+    let possible = reachable(&all);
+    // Which events alone rule a point out: the reason to give.
+    let alone: Vec<Vec<OutcomePoint>> = dead.iter().map(|d| reachable(&[d])).collect();
+    points
+        .iter()
+        .filter(|p| !possible.contains(p))
+        .map(|p| {
+            let causes: Vec<&DeadEvent> = dead
+                .iter()
+                .zip(&alone)
+                .filter(|(_, pts)| !pts.contains(p))
+                .map(|(d, _)| d)
+                .collect();
+            let causes = if causes.is_empty() {
+                all.clone()
+            } else {
+                causes
+            };
+            let reason = causes
+                .iter()
+                .map(|d| {
+                    let event = lang.name(d.label);
+                    if point_label(lang, *p) == Some(d.label) {
+                        format!("{}, so `{event}` never happens", d.reason)
+                    } else {
+                        format!(
+                            "every trace ending there passes `{event}`, which never happens ({})",
+                            d.reason
+                        )
+                    }
+                })
+                .collect::<Vec<_>>()
+                .join("; ");
+            ImpossiblePoint { point: *p, reason }
+        })
+        .collect()
+}
+
+/// The event a point is named after, when it ends the trace: `¬I_t`, `¬G_T`, `¬σ`.
+fn point_label(lang: &Language, p: OutcomePoint) -> Option<Label> {
+    match p {
+        OutcomePoint::InvariantBroken(t) => Some(lang.tasks[t as usize].broken),
+        OutcomePoint::GoalFailed(t) => Some(lang.tasks[t as usize].goal_failed),
+        OutcomePoint::CondFalse(l) => Some(l),
+        OutcomePoint::Success | OutcomePoint::Nonterminating(_) => None,
+    }
 }

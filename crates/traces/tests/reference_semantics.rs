@@ -1,7 +1,11 @@
 //! Property tests: the machine agrees with a direct, independent
-//! implementation of the set equations of spec Section 3 on random programs,
-//! and membership agrees with bounded enumeration.
+//! implementation of the set equations of spec Section 3 (with the `else` form of
+//! the conditional) on random programs, and membership agrees with bounded
+//! enumeration.
 
+mod common;
+
+use common::{E, program_strategy, render};
 use proptest::prelude::*;
 use std::collections::BTreeSet;
 use taskgram_traces::{Enumerator, Membership, Outcome, analyse_source, check};
@@ -15,15 +19,6 @@ struct Sets {
     s: BTreeSet<Word>,
     f: BTreeSet<(Word, Outcome)>,
     r: BTreeSet<Word>,
-}
-
-#[derive(Clone, Debug)]
-enum E {
-    Servo(String),
-    Composite(String, usize),
-    Nt(usize),
-    Cond(String, Vec<E>),
-    Par(Vec<Vec<E>>),
 }
 
 fn cat(a: &Word, b: &Word) -> Word {
@@ -145,18 +140,23 @@ impl Ref<'_> {
                 }
             }
             E::Nt(i) => return self.cur[*i].clone(),
-            E::Cond(sigma, body) => {
-                let b = self.seq(body);
-                let yes = w(&[sigma]);
-                out.s.insert(w(&[&format!("¬{sigma}")]));
-                for x in &b.s {
-                    out.s.insert(cat(&yes, x));
-                }
-                for (x, o) in &b.f {
-                    out.f.insert((cat(&yes, x), *o));
-                }
-                for x in &b.r {
-                    out.r.insert(cat(&yes, x));
+            E::Cond(sigma, body, other) => {
+                let no = w(&[&format!("¬{sigma}")]);
+                // Without an else branch, `¬σ` alone: the else branch `eps`.
+                let branches = [
+                    (w(&[sigma]), self.seq(body)),
+                    (no, self.seq(other.as_deref().unwrap_or(&[]))),
+                ];
+                for (first, b) in branches {
+                    for x in &b.s {
+                        out.s.insert(cat(&first, x));
+                    }
+                    for (x, o) in &b.f {
+                        out.f.insert((cat(&first, x), *o));
+                    }
+                    for x in &b.r {
+                        out.r.insert(cat(&first, x));
+                    }
                 }
             }
             E::Par(branches) => {
@@ -238,84 +238,6 @@ impl Ref<'_> {
             self.cur = next;
         }
     }
-}
-
-/// Render a random program; nonterminal 0 is main's start, the last one is
-/// the grammar of composite task `T`.
-fn render(nts: &[Vec<Vec<E>>]) -> String {
-    fn el(e: &E) -> String {
-        match e {
-            E::Servo(t) | E::Composite(t, _) => format!("C_{t}"),
-            E::Nt(i) => format!("n{i}"),
-            E::Cond(s, body) => format!("({s} <> {})", alt(body)),
-            E::Par(bs) => format!(
-                "({})",
-                bs.iter().map(|b| alt(b)).collect::<Vec<_>>().join(", ")
-            ),
-        }
-    }
-    fn alt(a: &[E]) -> String {
-        if a.is_empty() {
-            "eps".into()
-        } else {
-            a.iter().map(el).collect::<Vec<_>>().join(" ")
-        }
-    }
-    let last = nts.len() - 1;
-    let mut src = String::from(
-        "task A; task B;\ntask T { control grammar inner }\ncondition x; condition y;\n",
-    );
-    src.push_str("grammar g {\n  start n0\n");
-    for (i, alts) in nts.iter().enumerate().take(last) {
-        let a: Vec<String> = alts.iter().map(|x| alt(x)).collect();
-        src.push_str(&format!("  n{i} -> {}\n", a.join(" | ")));
-    }
-    src.push_str("}\n");
-    src.push_str(&format!(
-        "grammar inner {{\n  start n{last}\n  n{last} -> {}\n}}\nmain g\n",
-        {
-            let a: Vec<String> = nts[last].iter().map(|x| alt(x)).collect();
-            a.join(" | ")
-        }
-    ));
-    src
-}
-
-fn elem_strategy(n_nts: usize, inner: usize) -> BoxedStrategy<E> {
-    let leaf = prop_oneof![
-        3 => Just(E::Servo("A".into())),
-        2 => Just(E::Servo("B".into())),
-        1 => Just(E::Composite("T".into(), inner)),
-        2 => (0..n_nts).prop_map(E::Nt),
-    ];
-    leaf.prop_recursive(2, 8, 3, |inner_s| {
-        prop_oneof![
-            (
-                prop_oneof![Just("x".to_string()), Just("y".to_string())],
-                prop::collection::vec(inner_s.clone(), 0..=2)
-            )
-                .prop_map(|(s, b)| E::Cond(s, b)),
-            prop::collection::vec(prop::collection::vec(inner_s, 0..=2), 2..=2).prop_map(E::Par),
-        ]
-    })
-    .boxed()
-}
-
-fn program_strategy() -> impl Strategy<Value = Vec<Vec<Vec<E>>>> {
-    // Three nonterminals of g plus the composite's grammar (which uses
-    // only servos, so that it cannot loop back through g).
-    let n = 3;
-    let inner = n;
-    let alt = prop::collection::vec(elem_strategy(n, inner), 0..=3);
-    let g = prop::collection::vec(prop::collection::vec(alt, 1..=2), n..=n);
-    let inner_alt = prop::collection::vec(
-        prop_oneof![Just(E::Servo("A".into())), Just(E::Servo("B".into()))],
-        1..=2,
-    );
-    (g, prop::collection::vec(inner_alt, 1..=2)).prop_map(|(mut g, i)| {
-        g.push(i);
-        g
-    })
 }
 
 const N: usize = 6;

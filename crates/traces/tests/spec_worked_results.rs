@@ -59,6 +59,22 @@ fn conditional_gives_four_traces() {
 }
 
 #[test]
+fn conditional_with_else_gives_six_traces() {
+    let src = "task A; task B; condition c; grammar g { start s  s -> (c <> C_A else C_B) }";
+    assert_eq!(
+        language(src, 100),
+        set(&[
+            ("c C_A G_A", S),
+            ("¬c C_B G_B", S),
+            ("c C_A ¬I_A", F),
+            ("¬c C_B ¬I_B", F),
+            ("c C_A", N),
+            ("¬c C_B", N),
+        ])
+    );
+}
+
+#[test]
 fn parallel_of_two_servos_gives_38_traces() {
     let src = "task A; task B; grammar g { start s  s -> (C_A, C_B) }";
     let l = language(src, 100);
