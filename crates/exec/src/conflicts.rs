@@ -69,7 +69,14 @@ impl Checker<'_> {
                         self.parallels(b, diags);
                     }
                 }
-                Element::Conditional { body, .. } => self.parallels(body, diags),
+                Element::Conditional {
+                    body, else_body, ..
+                } => {
+                    self.parallels(body, diags);
+                    if let Some(b) = else_body {
+                        self.parallels(b, diags);
+                    }
+                }
                 _ => {}
             }
         }
@@ -81,7 +88,15 @@ impl Checker<'_> {
             let more = match e {
                 Element::Nonterminal(n, _) => self.nonterminal(n.0 as usize),
                 Element::Servo(t, _) => self.task(t.0 as usize),
-                Element::Conditional { body, .. } => self.alt(body),
+                Element::Conditional {
+                    body, else_body, ..
+                } => {
+                    let mut claims = self.alt(body);
+                    if let Some(b) = else_body {
+                        merge(&mut claims, self.alt(b));
+                    }
+                    claims
+                }
                 Element::Parallel(bs, _) => bs.iter().flat_map(|b| self.alt(b)).collect(),
             };
             merge(&mut out, more);

@@ -1,7 +1,8 @@
 //! The grammar interpreter (spec Section 4): leftmost derivation of the
 //! main symbol; servos run until their goal or invariant decides; parallel
 //! branches advance in the same ticks, in branch order; conditionals are
-//! evaluated once; composite tasks monitor their inherited invariant.
+//! evaluated once (the else branch, if any, runs after `¬σ`); composite tasks
+//! monitor their inherited invariant.
 //!
 //! The interpreter is a tree of processes (one per parallel branch), each a
 //! stack of frames. Zero-time work (expanding nonterminals, starting
@@ -255,7 +256,12 @@ fn advance<'p>(
                             return Status::Failed;
                         }
                     }
-                    Element::Conditional { cond, body, .. } => {
+                    Element::Conditional {
+                        cond,
+                        body,
+                        else_body,
+                        ..
+                    } => {
                         let p = plans.condition(*cond);
                         let (v, m) =
                             eval(p, &ctx.env(ctx.sensed.time_secs), &mut PredState::new(p));
@@ -280,6 +286,15 @@ fn advance<'p>(
                                 &name,
                                 format!("margin {m:.4}"),
                             );
+                            // `(σ <> β else γ)`: the else branch runs after `¬σ`.
+                            if let Some(other) = else_body
+                                && !other.elements.is_empty()
+                            {
+                                proc.stack.push(Frame::Rest {
+                                    elems: &other.elements,
+                                    pos: 0,
+                                });
+                            }
                         }
                     }
                     Element::Parallel(branches, _) => {
