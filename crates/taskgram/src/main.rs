@@ -4,7 +4,9 @@ use clap::{Parser, Subcommand};
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use taskgram::commands::{analyse, bench, check, run as run_cmd, test, trace as trace_cmd, traces};
+use taskgram::commands::{
+    analyse, bench, check, run as run_cmd, test, trace as trace_cmd, traces, verify,
+};
 use taskgram::{Format, InputError, exit, load_program};
 
 #[derive(Parser, Debug)]
@@ -14,16 +16,18 @@ use taskgram::{Format, InputError, exit, load_program};
     about = "Task grammars for robot programs: predict every way a program can end, run it on a simulated arm, check the trace.",
     long_about = "Task grammars for robot programs (after Vijaykumar et al., 1987).\n\n\
 A task program (.task) names tasks (a goal, a control strategy, an invariant) and grammars that \
-compose them with sequence, alternation, parallel strings (a, b) and conditionals (σ <> β). \
-taskgram predicts every trace the program can produce, tells whether a given trace is one of \
-them, and lists the outcome points: each distinct way the program can end.",
+compose them with sequence, alternation, parallel strings (a, b) and conditionals (σ <> β), \
+(σ <> β else γ). taskgram predicts every trace the program can produce, tells whether a given \
+trace is one of them, lists the outcome points (each distinct way the program can end), and \
+verifies properties in temporal logic over every trace at once.",
     after_help = "Examples:\n  \
 taskgram traces scenarios/paper-fig1/fig1.task\n  \
 taskgram traces scenarios/examples/search.task --max-len 8 --format json\n  \
 taskgram check scenarios/paper-fig1/fig1.task --trace \"C_P G_P C_Q ¬I_Q\"\n  \
 taskgram run scenarios/paper-fig1/nominal.toml\n  \
-taskgram analyse scenarios/paper-fig1/fig1.task\n\n\
-Exit status: 0 ok / member; 1 not a member; 2 bad input (with file, line and column)."
+taskgram analyse scenarios/paper-fig1/fig1.task\n  \
+taskgram verify scenarios/paper-fig1/fig1.task --property \"eventually success\"\n\n\
+Exit status: 0 ok / member / holds; 1 not a member / does not hold; 2 bad input (with file, line and column)."
 )]
 struct Cli {
     #[command(subcommand)]
@@ -126,6 +130,26 @@ Exit status: 0 when the trace is a member, matches the expectation and every rec
     Trace {
         /// The MCAP file written by `taskgram run --mcap`.
         recording: PathBuf,
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
+    },
+    /// Verify properties over every trace of the program: each holds, or a shortest
+    /// trace that breaks it, with its outcome.
+    #[command(after_help = verify::VERIFY_HELP)]
+    Verify {
+        /// The .task file; its `property NAME = FORMULA;` items are checked.
+        file: PathBuf,
+        /// Check this formula too (repeatable), e.g. "always (C_R -> once G_Q)".
+        #[arg(long = "property", value_name = "FORMULA")]
+        properties: Vec<String>,
+        /// Where the answer cannot be exact (a parallel string around recursion): check the
+        /// traces of at most N events.
+        #[arg(long, value_name = "N", default_value_t = traces::DEFAULT_INFINITE_MAX_LEN)]
+        max_len: usize,
+        /// Stop exploring after this much work (a unit is one derivation step, a fraction of
+        /// a microsecond); the output then says up to which length it checked.
+        #[arg(long, value_name = "UNITS", default_value_t = traces::DEFAULT_WORK_LIMIT)]
+        work_limit: u64,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },
@@ -347,6 +371,27 @@ fn run(command: Command, color: bool) -> Result<i32, InputError> {
             }
             // A recording that lost data is a failed run: the user asked for the evidence.
             if finished.report.passed() && finished.report.recording_error.is_none() {
+                exit::OK
+            } else {
+                exit::FAIL
+            }
+        }
+        Command::Verify {
+            file,
+            properties,
+            max_len,
+            work_limit,
+            format,
+        } => {
+            let loaded = load_program(&file, color)?;
+            let _ = write!(err, "{}", loaded.warnings(color));
+            let cfg = verify::VerifyConfig {
+                properties,
+                max_len,
+                work_limit,
+                format,
+            };
+            if verify::run(&loaded, &cfg, color, &mut out, &mut err)? {
                 exit::OK
             } else {
                 exit::FAIL

@@ -1,11 +1,12 @@
 //! Data-driven: every program under `tests/data/programs/` beside snapshots
-//! of what `taskgram traces` and `taskgram analyse --format json` print.
+//! of what `taskgram traces` and `taskgram analyse --format json` print (and
+//! `taskgram verify`, for a program with properties).
 //! Update with `INSTA_UPDATE=always cargo test -p taskgram --test programs`
 //! and review the diff.
 
 use std::path::Path;
 use taskgram::Format;
-use taskgram::commands::{analyse, traces};
+use taskgram::commands::{analyse, traces, verify};
 
 fn render(path: &Path) -> String {
     let loaded = taskgram::load_program(path, false).unwrap_or_else(|e| panic!("{e}"));
@@ -27,6 +28,18 @@ fn render(path: &Path) -> String {
     out.extend_from_slice(loaded.warnings(false).as_bytes());
     out.extend_from_slice(b"\n--- analyse --format json ---\n");
     analyse::run(&loaded, Format::Json, &mut out).unwrap();
+    if !loaded.program.properties.is_empty() {
+        out.extend_from_slice(b"\n--- verify ---\n");
+        let cfg = verify::VerifyConfig {
+            properties: Vec::new(),
+            max_len: traces::DEFAULT_INFINITE_MAX_LEN,
+            work_limit: traces::DEFAULT_WORK_LIMIT,
+            format: Format::Text,
+        };
+        let mut err = Vec::new();
+        verify::run(&loaded, &cfg, false, &mut out, &mut err).unwrap();
+        out.extend_from_slice(&err);
+    }
     String::from_utf8(out).unwrap()
 }
 

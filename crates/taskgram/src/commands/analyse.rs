@@ -18,6 +18,7 @@ pub fn run(loaded: &Loaded, format: Format, out: &mut dyn Write) -> io::Result<(
                     json!({
                         "point": p.name(lang),
                         "outcome": p.outcome().as_str(),
+                        "possible": a.is_possible(*p),
                         "example": ex.as_ref().map(|w| w.iter().map(|l| lang.name(*l)).collect::<Vec<_>>()),
                     })
                 })
@@ -53,7 +54,7 @@ pub fn run(loaded: &Loaded, format: Format, out: &mut dyn Write) -> io::Result<(
                 examples.len(),
                 a.diagnostics.len()
             )?;
-            crate::commands::traces::write_point_table(lang, &examples, out)?;
+            crate::commands::traces::write_point_table(a, &examples, out)?;
             Ok(())
         }
     }

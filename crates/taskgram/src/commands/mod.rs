@@ -7,3 +7,4 @@ pub mod run;
 pub mod test;
 pub mod trace;
 pub mod traces;
+pub mod verify;

@@ -251,23 +251,24 @@ pub fn point_examples(loaded: &Loaded) -> Vec<(OutcomePoint, Option<Vec<Label>>)
 }
 
 fn write_points(loaded: &Loaded, out: &mut dyn Write) -> io::Result<()> {
-    let lang = &loaded.analysis.language;
     let examples = point_examples(loaded);
     writeln!(
         out,
         "\noutcome points ({}): each way the program can end, with a shortest example",
         examples.len()
     )?;
-    write_point_table(lang, &examples, out)?;
+    write_point_table(&loaded.analysis, &examples, out)?;
     Ok(())
 }
 
-/// One line per outcome point: its name, its outcome, a shortest example.
+/// One line per outcome point: its name, its outcome, a shortest example; then, for a
+/// point that cannot happen when the program runs, why.
 pub fn write_point_table(
-    lang: &Language,
+    analysis: &taskgram_traces::Analysis,
     examples: &[(OutcomePoint, Option<Vec<Label>>)],
     out: &mut dyn Write,
 ) -> io::Result<()> {
+    let lang = &analysis.language;
     let width = examples
         .iter()
         .map(|(p, _)| p.name(lang).chars().count())
@@ -282,6 +283,9 @@ pub fn write_point_table(
             None => "(no example found within the search bound)".to_string(),
         };
         writeln!(out, "  {name}{pad}  {:<14}  {ex}", p.outcome().as_str())?;
+        if let Some(ip) = analysis.impossible.iter().find(|ip| ip.point == *p) {
+            writeln!(out, "  {}  cannot happen: {}", " ".repeat(width), ip.reason)?;
+        }
     }
     Ok(())
 }

@@ -1,0 +1,177 @@
+//! `taskgram verify` end to end (spec Section 7): the paper's program in text and JSON,
+//! exit codes, an exact answer for recursion and a bounded one for a parallel string
+//! around recursion, and bad formulas reported with their place.
+
+use serde_json::json;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// Exit code, stdout, stderr.
+fn taskgram(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_taskgram"))
+        .args(args)
+        .current_dir(repo())
+        .env("NO_COLOR", "1")
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+const FIG1: &str = "scenarios/paper-fig1/fig1.task";
+
+#[test]
+fn the_paper_program_holds_its_properties_and_may_not_succeed() {
+    let (code, out, err) = taskgram(&["verify", FIG1]);
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(
+        out.contains("property `slide_after_touch`: always (C_R -> once G_Q)\n  holds"),
+        "{out}"
+    );
+    assert!(
+        out.contains("property `q_fails_cleanly`: always (¬I_Q -> failure)\n  holds"),
+        "{out}"
+    );
+    assert!(out.contains("2 of 2 properties hold"), "{out}");
+
+    let (code, out, err) = taskgram(&["verify", FIG1, "--property", "eventually success"]);
+    assert_eq!(code, 1, "{out}{err}");
+    assert!(
+        out.contains(
+            "--property 1: eventually success\n  does not hold: a shortest counterexample (1 event):\n    C_P\n  outcome nonterminating (outcome point C_P)"
+        ),
+        "{out}"
+    );
+    assert!(out.contains("2 of 3 properties hold"), "{out}");
+}
+
+#[test]
+fn the_json_report_is_exactly_the_spec_s() {
+    let (code, out, _) = taskgram(&[
+        "verify",
+        FIG1,
+        "--property",
+        "eventually success",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(code, 1);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(
+        v,
+        json!({"properties": [
+            {"name": "slide_after_touch", "formula": "always (C_R -> once G_Q)", "holds": true,
+             "counterexample": null, "bound": null},
+            {"name": "q_fails_cleanly", "formula": "always (¬I_Q -> failure)", "holds": true,
+             "counterexample": null, "bound": null},
+            {"name": null, "formula": "eventually success", "holds": false,
+             "counterexample": {"events": ["C_P"], "outcome": "nonterminating"}, "bound": null},
+        ]})
+    );
+}
+
+fn program(dir: &tempfile::TempDir, name: &str, text: &str) -> String {
+    let p = dir.path().join(name);
+    std::fs::write(&p, text).unwrap();
+    p.display().to_string()
+}
+
+#[test]
+fn recursion_is_exact_and_parallel_around_recursion_is_bounded() {
+    let dir = tempfile::tempdir().unwrap();
+    let rec = program(
+        &dir,
+        "rec.task",
+        "task A; condition more; grammar g { start s  s -> C_A (more <> s) }
+         property every_goal_after_a_start = always (G_A -> once C_A);",
+    );
+    let (code, out, err) = taskgram(&["verify", &rec, "--format", "json"]);
+    assert_eq!(code, 0, "{out}{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["properties"][0]["holds"], true);
+    assert_eq!(v["properties"][0]["bound"], serde_json::Value::Null);
+    assert!(!err.contains("note:"), "{err}");
+
+    let par = program(
+        &dir,
+        "par.task",
+        "task A; task B; task C; condition more;
+         grammar g { start s  s -> (C_A, t)  t -> C_B (more <> t) C_C }
+         property c_after_b = always (C_C -> once G_B);",
+    );
+    let (code, out, err) = taskgram(&["verify", &par, "--max-len", "6", "--format", "json"]);
+    assert_eq!(code, 0, "{out}{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["properties"][0]["holds"], true);
+    assert_eq!(v["properties"][0]["bound"], 6);
+    assert!(
+        err.contains(
+            "note: property `c_after_b` was checked on the traces of at most 6 events only"
+        ),
+        "{err}"
+    );
+    let (_, out, _) = taskgram(&["verify", &par, "--max-len", "6"]);
+    assert!(
+        out.contains("holds for every trace of at most 6 events; longer ones were not checked"),
+        "{out}"
+    );
+}
+
+#[test]
+fn a_bad_formula_is_reported_at_its_place_in_the_argument() {
+    let (code, out, err) = taskgram(&["verify", FIG1, "--property", "always (C_S -> once G_Q)"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(out.is_empty(), "{out}");
+    assert!(
+        err.contains("[E0150] Error: unknown event `C_S` in a property"),
+        "{err}"
+    );
+    assert!(err.contains("--property 1:1:9"), "{err}");
+    assert!(err.contains("did you mean `C_P`?"), "{err}");
+
+    let (code, _, err) = taskgram(&[
+        "verify",
+        FIG1,
+        "--property",
+        "true",
+        "--property",
+        "always (C_R",
+    ]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("[E0007] Error: unbalanced parentheses"),
+        "{err}"
+    );
+    assert!(err.contains("--property 2:1:8"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+#[test]
+fn a_program_without_properties_needs_one_given() {
+    let (code, out, err) = taskgram(&["verify", "scenarios/examples/insert.task"]);
+    assert_eq!(code, 2);
+    assert!(out.is_empty());
+    assert!(err.contains("has no property to verify"), "{err}");
+}
+
+#[test]
+fn help_teaches_the_formulas_with_the_paper_s_examples() {
+    let (code, out, _) = taskgram(&["verify", "--help"]);
+    assert_eq!(code, 0);
+    for needle in [
+        "property slide_after_touch = always (C_R -> once G_Q);",
+        "taskgram verify scenarios/paper-fig1/fig1.task --property \"eventually success\"",
+        "once φ",
+        "--max-len",
+        "Exit status: 0 when every property holds, 1 when one does not, 2 bad input.",
+    ] {
+        assert!(out.contains(needle), "{needle}\n{out}");
+    }
+}
