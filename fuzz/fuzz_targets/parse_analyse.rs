@@ -2,11 +2,18 @@
 //! overflow; diagnostics render; for programs that analyse, every enumerated
 //! trace is a member with its outcome (the law the property tests check),
 //! and an arbitrary trace built from the input is decided without a panic.
+//! The input's last line is also read as a formula (`--property`): for a
+//! program that analyses, the automaton agrees with the direct evaluation on
+//! the enumerated traces, and a counterexample of `verify` is a member that
+//! violates the formula.
 
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
 use taskgram_language::{Source, render_all};
+use taskgram_traces::automaton::Automaton;
+use taskgram_traces::ltl::Formula;
+use taskgram_traces::verify::{VerifyOptions, verify};
 use taskgram_traces::{Checker, Enumerator, Membership, analyse_source, check};
 
 /// Work allowed to the enumeration and to the byte-driven checker (units of
@@ -16,7 +23,10 @@ const WORK: u64 = 2_000_000;
 fuzz_target!(|data: &[u8]| {
     let text = String::from_utf8_lossy(data);
     let source = Source::new("fuzz.task", text.as_ref());
-    let (_program, analysis) = match analyse_source(&text) {
+    // The formula parser on its own, on any text.
+    let line = text.lines().last().unwrap_or("");
+    let _ = taskgram_language::parser::parse_formula(line);
+    let (program, analysis) = match analyse_source(&text) {
         Ok(ok) => ok,
         Err(diags) => {
             let _ = render_all(&diags, &source, false);
@@ -27,11 +37,45 @@ fuzz_target!(|data: &[u8]| {
     let lang = &analysis.language;
     // Bounded work: parallel strings around recursion make the derivation sets of some
     // small programs grow exponentially, which would trip libFuzzer's timeout.
-    for (trace, outcome) in Enumerator::with_budget(lang, 8, WORK).take(64) {
+    let traces: Vec<_> = Enumerator::with_budget(lang, 8, WORK).take(64).collect();
+    for (trace, outcome) in &traces {
         let t: Vec<_> = trace.iter().copied().map(Some).collect();
         match check(lang, &t) {
-            Membership::Member(outcomes) => assert!(outcomes.contains(&outcome)),
+            Membership::Member(outcomes) => assert!(outcomes.contains(outcome)),
             other => panic!("an enumerated trace is not a member: {other:?}"),
+        }
+    }
+    // Short formulas only: the automaton of a long one may legitimately be huge.
+    if line.len() <= 120
+        && let Ok(ast) = taskgram_language::compile_formula(&program, line)
+    {
+        let formula = Formula::compile(&ast, lang);
+        let mut aut = Automaton::new(&formula);
+        for (trace, outcome) in &traces {
+            if let Ok(v) = aut.run(trace, *outcome) {
+                assert_eq!(
+                    v,
+                    formula.holds(trace, *outcome),
+                    "automaton and direct evaluation disagree"
+                );
+            }
+        }
+        let opts = VerifyOptions {
+            max_len: 6,
+            work_budget: WORK,
+        };
+        if let Ok(v) = verify(lang, &formula, &opts)
+            && let Some((w, o)) = &v.counterexample
+        {
+            assert!(
+                !formula.holds(w, *o),
+                "the counterexample satisfies the formula"
+            );
+            let t: Vec<_> = w.iter().copied().map(Some).collect();
+            assert!(
+                matches!(check(lang, &t), Membership::Member(os) if os.contains(o)),
+                "the counterexample is not a member"
+            );
         }
     }
     // A trace chosen by the input's bytes among the events the program knows.
