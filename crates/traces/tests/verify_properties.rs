@@ -6,7 +6,9 @@
 //!   otherwise its counterexample is a member, violates the formula, and is as short as
 //!   the shortest violating trace;
 //! - on recursive programs without parallel strings around recursion, `verify` is exact
-//!   (no bound) and agrees with bounded enumeration.
+//!   (no bound) and agrees with bounded enumeration;
+//! - on programs with parallel strings around recursion, `verify` explores up to its
+//!   bound and agrees with enumeration up to the same bound.
 
 mod common;
 
@@ -274,5 +276,86 @@ fn verify_is_exact_on_recursive_programs_without_parallel_around_recursion() {
         violated.get() >= 60,
         "only {} counterexamples",
         violated.get()
+    );
+}
+
+#[test]
+fn verify_explores_parallel_strings_around_recursion_up_to_its_bound() {
+    const N: usize = 6;
+    let opts = VerifyOptions {
+        max_len: N,
+        work_budget: 20_000_000,
+    };
+    let used = Cell::new(0usize);
+    let violated = Cell::new(0usize);
+    let bounded = Cell::new(0usize);
+    let strategy = (
+        program_strategy(),
+        prop::collection::vec(formula_strategy(), 3),
+    );
+    runner(600)
+        .run(&strategy, |(nts, formulas)| {
+            let src = render(&nts);
+            let Ok((program, a)) = analyse_source(&src) else {
+                return Ok(());
+            };
+            if !parallel_around_recursion(&a.language) {
+                return Ok(());
+            }
+            let mut e = Enumerator::with_budget(&a.language, N, 2_000_000);
+            let traces: Vec<(Vec<Label>, Outcome)> = e.by_ref().collect();
+            if e.exhausted() {
+                return Ok(());
+            }
+            used.set(used.get() + 1);
+            for f in &formulas {
+                let text = f.text();
+                let ast = taskgram_language::compile_formula(&program, &text)
+                    .map_err(|d| TestCaseError::fail(format!("{text}: {d:?}")))?;
+                let formula = Formula::compile(&ast, &a.language);
+                let shortest = traces
+                    .iter()
+                    .filter(|(w, o)| !formula.holds(w, *o))
+                    .map(|(w, _)| w.len())
+                    .min();
+                let v = verify(&a.language, &formula, &opts).expect("a small automaton");
+                let explored = matches!(v.method, Method::Exploration { stopped: false, .. });
+                prop_assert!(explored, "{:?}", v.method);
+                match &v.counterexample {
+                    None => {
+                        prop_assert_eq!(shortest, None, "{}\n{}", text, src);
+                        if v.bound.is_some() {
+                            bounded.set(bounded.get() + 1);
+                            prop_assert_eq!(v.bound, Some(N));
+                        }
+                    }
+                    Some((w, o)) => {
+                        violated.set(violated.get() + 1);
+                        prop_assert_eq!(v.bound, None);
+                        prop_assert!(!formula.holds(w, *o));
+                        prop_assert_eq!(Some(w.len()), shortest, "{}\n{}", text, src);
+                        prop_assert!(traces.contains(&(w.clone(), *o)), "not a member");
+                    }
+                }
+            }
+            Ok(())
+        })
+        .unwrap_or_else(|e| panic!("{e}"));
+    eprintln!(
+        "{} programs with parallel strings around recursion, {} counterexamples, {} bounded answers",
+        used.get(),
+        violated.get(),
+        bounded.get()
+    );
+    assert!(used.get() >= 60, "only {} programs", used.get());
+    assert!(
+        violated.get() >= 60,
+        "only {} counterexamples",
+        violated.get()
+    );
+    assert!(
+        bounded.get() >= 20,
+        "only {} bounded answers",
+        bounded.get()
     );
 }

@@ -88,8 +88,17 @@ pub fn program_strategy() -> impl Strategy<Value = Vec<Vec<Vec<E>>>> {
     let inner = n;
     let alt = prop::collection::vec(elem_strategy(n, inner), 0..=3);
     let g = prop::collection::vec(prop::collection::vec(alt, 1..=2), n..=n);
+    // The composite's grammar: servos, and sometimes a parallel string of them (running
+    // inside a composite whose inherited invariant may break).
     let inner_alt = prop::collection::vec(
-        prop_oneof![Just(E::Servo("A".into())), Just(E::Servo("B".into()))],
+        prop_oneof![
+            3 => Just(E::Servo("A".into())),
+            3 => Just(E::Servo("B".into())),
+            1 => Just(E::Par(vec![
+                vec![E::Servo("A".into())],
+                vec![E::Servo("B".into())]
+            ])),
+        ],
         1..=2,
     );
     (g, prop::collection::vec(inner_alt, 1..=2)).prop_map(|(mut g, i)| {
