@@ -62,14 +62,22 @@ type ObId = u32;
 /// The id of a state of the automaton.
 pub type StateId = u32;
 
-/// The automaton grew past [`MAX_STATES`]: the formula's obligations do not stay small
-/// (formulas with many nested temporal operators can need exponentially many).
+/// The automaton grew past [`MAX_STATES`] states or [`MAX_CLAUSES`] clauses in an
+/// obligation: the formula's obligations do not stay small (formulas with many nested
+/// temporal operators can need exponentially many).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
-#[error("the property's automaton grew past {MAX_STATES} states")]
+#[error(
+    "the property's automaton grew too large (past {MAX_STATES} states or {MAX_CLAUSES} clauses in one obligation); split it into smaller properties"
+)]
 pub struct TooLarge;
 
 /// The automaton refuses to grow past this many states.
 pub const MAX_STATES: usize = 1 << 20;
+
+/// Nor past obligations of this many clauses: a conjunction multiplies its operands'
+/// clauses (and keeping a DNF minimal is quadratic in them), so a formula made to blow up
+/// could otherwise take all memory and time within one step.
+pub const MAX_CLAUSES: usize = 1 << 12;
 
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]
 struct Core {
@@ -105,6 +113,8 @@ pub struct Automaton {
     state_index: FxHashMap<State, StateId>,
     transitions: FxHashMap<(StateId, Label), StateId>,
     initial: StateId,
+    /// An obligation grew past [`MAX_CLAUSES`]: what was computed since is not to be used.
+    overflow: bool,
 }
 
 const OB_FALSE: ObId = 0;
@@ -142,6 +152,7 @@ impl Automaton {
             state_index: FxHashMap::default(),
             transitions: FxHashMap::default(),
             initial: 0,
+            overflow: false,
         };
         let f = a.intern_ob(Vec::new());
         let t = a.intern_ob(vec![Box::new([])]);
@@ -214,6 +225,9 @@ impl Automaton {
             if self.holds_at_end(ob) {
                 verdicts |= bit(o);
             }
+        }
+        if self.overflow {
+            return Err(TooLarge);
         }
         let t = self.intern_state(State {
             core: next_core,
@@ -553,6 +567,14 @@ impl Automaton {
         if b == OB_FALSE {
             return a;
         }
+        let (na, nb) = (
+            self.obligations[a as usize].len(),
+            self.obligations[b as usize].len(),
+        );
+        if self.overflow || na + nb > MAX_CLAUSES {
+            self.overflow = true;
+            return OB_TRUE;
+        }
         let mut clauses = self.obligations[a as usize].to_vec();
         clauses.extend(self.obligations[b as usize].iter().cloned());
         self.intern_ob(clauses)
@@ -572,6 +594,10 @@ impl Automaton {
             self.obligations[a as usize].clone(),
             self.obligations[b as usize].clone(),
         );
+        if self.overflow || ca.len() * cb.len() > MAX_CLAUSES {
+            self.overflow = true;
+            return OB_FALSE;
+        }
         let mut clauses = Vec::with_capacity(ca.len() * cb.len());
         for x in ca.iter() {
             for y in cb.iter() {

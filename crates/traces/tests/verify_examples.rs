@@ -184,3 +184,19 @@ fn the_empty_trace_is_a_counterexample_when_main_can_do_nothing() {
     assert!(!v.holds);
     assert_eq!(cex, Some((String::new(), Outcome::Success)));
 }
+
+#[test]
+fn a_formula_whose_automaton_explodes_is_refused_not_hung() {
+    // Each `eventually (x and next ...)` conjunct doubles the obligations' clauses.
+    let src =
+        "task A; task B; condition x; grammar g { start s  s -> (x <> C_A else C_B) s | eps }";
+    let (program, a) = analyse_source(src).unwrap();
+    let conjunct = |i: usize| format!("eventually (x and {}C_A)", "next ".repeat(i));
+    let text = (1..=14).map(conjunct).collect::<Vec<_>>().join(" and ");
+    let ast = taskgram_language::compile_formula(&program, &text).unwrap();
+    let f = Formula::compile(&ast, &a.language);
+    match verify(&a.language, &f, &OPTS) {
+        Err(taskgram_traces::verify::VerifyError::TooLarge(_)) => {}
+        Ok(v) => panic!("decided without refusing: {v:?}"),
+    }
+}
