@@ -17,6 +17,9 @@
 //!   and margin plots, the event log and a blueprint (see [`rerun_sink`]).
 //! - [`read_trace`]: the realized trace, program and summary read back from
 //!   an MCAP file alone, also from one cut short by a killed process.
+//! - [`read_signals`]: every signal of an MCAP recording decoded (wrench,
+//!   joints, tool pose, servo commands, predicate margins, events, active
+//!   tasks), for `taskgram export --csv`.
 //! - [`spawn_viewer`]: starts `rerun FILE` if the viewer is installed.
 //! - [`synthetic`]: a made-up run, for tests and benchmarks.
 //!
@@ -36,6 +39,8 @@ pub mod proto;
 pub mod read;
 #[cfg(feature = "rerun")]
 pub mod rerun_sink;
+#[cfg(feature = "mcap")]
+pub mod signals;
 pub mod synthetic;
 
 #[cfg(feature = "mcap")]
@@ -45,6 +50,8 @@ pub use model::*;
 pub use read::{RecordedRun, read_trace};
 #[cfg(feature = "rerun")]
 pub use rerun_sink::{RerunRecorder, spawn_viewer};
+#[cfg(feature = "mcap")]
+pub use signals::{Signals, ToolPose, read_signals};
 
 /// Why a recorder could not write, or a recording could not be read.
 #[derive(Debug, thiserror::Error)]
@@ -74,6 +81,8 @@ pub enum RecordError {
         topic: String,
         message: String,
     },
+    #[error("`{path}` is not an MCAP file (it does not begin with MCAP's magic bytes)")]
+    NotMcap { path: String },
     #[error("MCAP file `{path}` holds no taskgram run (no `taskgram.run` metadata record)")]
     NotATaskgramRecording { path: String },
     #[error("`{call}` called before `begin`")]

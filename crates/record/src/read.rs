@@ -33,51 +33,12 @@ pub struct RecordedRun {
 /// chunks hold, with `complete == false` and usually no summary.
 pub fn read_trace(path: &Path) -> Result<RecordedRun, RecordError> {
     let display = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|source| RecordError::Io {
-        path: display.clone(),
-        source,
-    })?;
-    let mcap_err = |source| RecordError::Mcap {
-        path: display.clone(),
-        source,
-    };
-    let reader = mcap::read::LinearReader::new_with_options(
-        &bytes,
-        mcap::read::Options::IgnoreEndMagic.into(),
-    )
-    .map_err(mcap_err)?;
-
     let mut reading = Reading {
         path: &display,
         ..Reading::default()
     };
-    for record in reader {
-        // An incomplete record is where a cut-short file ends.
-        let Ok(record) = record else { break };
-        match record {
-            mcap::records::Record::Chunk { header, data } => {
-                // A chunk whose record is whole but does not decompress is
-                // as good as missing; so is everything after it.
-                let Ok(chunk) = mcap::read::ChunkReader::new(header, &data) else {
-                    break;
-                };
-                let mut chunk_ok = true;
-                for inner in chunk {
-                    match inner {
-                        Ok(inner) => reading.record(inner)?,
-                        Err(_) => {
-                            chunk_ok = false;
-                            break;
-                        }
-                    }
-                }
-                if !chunk_ok {
-                    break;
-                }
-            }
-            other => reading.record(other)?,
-        }
-    }
+    let bytes = read_bytes(path)?;
+    for_each_record(&display, &bytes, |record| reading.record(record))?;
 
     let Reading {
         run,
@@ -98,6 +59,61 @@ pub fn read_trace(path: &Path) -> Result<RecordedRun, RecordError> {
         attachments,
         complete,
     })
+}
+
+/// The whole file at `path`.
+pub(crate) fn read_bytes(path: &Path) -> Result<Vec<u8>, RecordError> {
+    std::fs::read(path).map_err(|source| RecordError::Io {
+        path: path.display().to_string(),
+        source,
+    })
+}
+
+/// Calls `f` on every record of the MCAP file `bytes` (read from `path`),
+/// chunks opened, in file order, up to the first record that is incomplete
+/// (see the module's documentation). A file that does not start as MCAP is
+/// an error.
+pub(crate) fn for_each_record(
+    path: &str,
+    bytes: &[u8],
+    mut f: impl FnMut(mcap::records::Record<'_>) -> Result<(), RecordError>,
+) -> Result<(), RecordError> {
+    let reader = mcap::read::LinearReader::new_with_options(
+        bytes,
+        mcap::read::Options::IgnoreEndMagic.into(),
+    )
+    .map_err(|source| RecordError::Mcap {
+        path: path.to_owned(),
+        source,
+    })?;
+    for record in reader {
+        // An incomplete record is where a cut-short file ends.
+        let Ok(record) = record else { break };
+        match record {
+            mcap::records::Record::Chunk { header, data } => {
+                // A chunk whose record is whole but does not decompress is
+                // as good as missing; so is everything after it.
+                let Ok(chunk) = mcap::read::ChunkReader::new(header, &data) else {
+                    break;
+                };
+                let mut chunk_ok = true;
+                for inner in chunk {
+                    match inner {
+                        Ok(inner) => f(inner)?,
+                        Err(_) => {
+                            chunk_ok = false;
+                            break;
+                        }
+                    }
+                }
+                if !chunk_ok {
+                    break;
+                }
+            }
+            other => f(other)?,
+        }
+    }
+    Ok(())
 }
 
 #[derive(Default)]

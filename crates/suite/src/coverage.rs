@@ -1,13 +1,16 @@
 //! Trace coverage of a program by a suite: which of its outcome points, and
 //! for a finite language which of its predicted traces, some run realized.
 //! What was never realized is listed with a shortest example, so the user
-//! knows which fault scenario to write next.
+//! knows which fault scenario to write next, or with the reason it cannot
+//! happen when the program's coverage file gives one ([`crate::impossible`]).
 
 use crate::error::SuiteError;
+use crate::impossible::{self, Impossible};
 use crate::run::ScenarioResult;
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
+use taskgram_language::{Program, TaskKind};
 use taskgram_traces::points::{EXAMPLE_MAX_LEN, EXAMPLE_MAX_NODES};
 use taskgram_traces::{Analysis, Enumerator, OutcomePoint};
 
@@ -22,6 +25,15 @@ pub struct Coverage {
     pub finite: bool,
     /// Runs of this program in the report (members or not).
     pub runs: usize,
+    /// Tasks without a control strategy and conditions without a predicate:
+    /// a program with any can be analysed but not run, so no scenario can
+    /// cover it.
+    #[serde(default)]
+    pub abstract_names: Vec<String>,
+    /// The program's coverage file, when it has one: the outcome points
+    /// that cannot happen, with the reason.
+    #[serde(default)]
+    pub explanations: Option<String>,
     pub outcome_points: PointCoverage,
     /// `None` when the language is infinite (or too large to list).
     pub traces: Option<TraceCoverage>,
@@ -31,6 +43,9 @@ pub struct Coverage {
 pub struct PointCoverage {
     pub predicted: usize,
     pub realized: usize,
+    /// Points never realized that the coverage file explains as impossible.
+    #[serde(default)]
+    pub impossible: usize,
     /// Every predicted point, in the program's order, with how many member
     /// runs ended there.
     pub points: Vec<PointRuns>,
@@ -42,6 +57,10 @@ pub struct PointRuns {
     pub point: String,
     pub outcome: String,
     pub runs: usize,
+    /// Why the point cannot happen, when the coverage file says it cannot
+    /// (with `runs > 0` the explanation is wrong).
+    #[serde(default)]
+    pub impossible: Option<String>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -50,12 +69,18 @@ pub struct MissingPoint {
     pub outcome: String,
     /// A shortest trace that ends there (`None` if the search gave up).
     pub example: Option<Vec<String>>,
+    /// Why it cannot happen, from the program's coverage file.
+    #[serde(default)]
+    pub impossible: Option<String>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TraceCoverage {
     pub predicted: usize,
     pub realized: usize,
+    /// Traces never realized that end at a point explained as impossible.
+    #[serde(default)]
+    pub impossible: usize,
     /// The traces never realized, shortest first.
     pub missing: Vec<MissingTrace>,
 }
@@ -87,25 +112,46 @@ pub fn compute(
 }
 
 /// Read, parse, resolve and analyse a `.task` file.
-fn load_program(path: &Path) -> Result<Analysis, SuiteError> {
+fn load_program(path: &Path) -> Result<(Program, Analysis), SuiteError> {
     let text = std::fs::read_to_string(path).map_err(|source| SuiteError::Read {
         path: path.to_path_buf(),
         source,
     })?;
-    taskgram_traces::analyse_source(&text)
-        .map(|(_, analysis)| analysis)
-        .map_err(|diags| {
-            let source = taskgram_language::Source::new(path.display().to_string(), text);
-            SuiteError::Diagnostics {
-                path: path.to_path_buf(),
-                rendered: taskgram_language::render_all(&diags, &source, false),
-                count: diags.iter().filter(|d| d.is_error()).count(),
-            }
-        })
+    taskgram_traces::analyse_source(&text).map_err(|diags| {
+        let source = taskgram_language::Source::new(path.display().to_string(), text);
+        SuiteError::Diagnostics {
+            path: path.to_path_buf(),
+            rendered: taskgram_language::render_all(&diags, &source, false),
+            count: diags.iter().filter(|d| d.is_error()).count(),
+        }
+    })
+}
+
+/// The tasks and conditions of `program` that cannot run (see
+/// [`Coverage::abstract_names`]).
+fn abstract_names(program: &Program) -> Vec<String> {
+    let tasks = program
+        .tasks
+        .iter()
+        .filter(|t| matches!(t.kind, TaskKind::Abstract))
+        .map(|t| t.name.clone());
+    let conditions = program
+        .conditions
+        .iter()
+        .filter(|c| c.pred.is_none())
+        .map(|c| c.name.clone());
+    tasks.chain(conditions).collect()
 }
 
 fn of_program(path: &str, runs: &[&ScenarioResult]) -> Result<Coverage, SuiteError> {
-    let a = &load_program(Path::new(path))?;
+    let (program, a) = &load_program(Path::new(path))?;
+    let explained = impossible::load(Path::new(path), a)?;
+    let why = |point: &str| {
+        explained
+            .as_ref()
+            .and_then(|e: &Impossible| e.reason(point))
+            .map(str::to_string)
+    };
     let lang = &a.language;
     let members: Vec<&&ScenarioResult> = runs.iter().filter(|r| r.member).collect();
     let mut point_runs: BTreeMap<&str, usize> = BTreeMap::new();
@@ -121,6 +167,7 @@ fn of_program(path: &str, runs: &[&ScenarioResult]) -> Result<Coverage, SuiteErr
             let name = p.name(lang);
             PointRuns {
                 runs: point_runs.get(name.as_str()).copied().unwrap_or(0),
+                impossible: why(&name),
                 point: name,
                 outcome: p.outcome().as_str().into(),
             }
@@ -139,17 +186,30 @@ fn of_program(path: &str, runs: &[&ScenarioResult]) -> Result<Coverage, SuiteErr
         EXAMPLE_MAX_LEN,
         EXAMPLE_MAX_NODES,
     );
-    let missing_points = examples
+    let missing_points: Vec<MissingPoint> = examples
         .into_iter()
-        .map(|(p, ex)| MissingPoint {
-            point: p.name(lang),
-            outcome: p.outcome().as_str().into(),
-            example: ex.map(|w| w.iter().map(|l| lang.name(*l).to_string()).collect()),
+        .map(|(p, ex)| {
+            let point = p.name(lang);
+            MissingPoint {
+                impossible: why(&point),
+                point,
+                outcome: p.outcome().as_str().into(),
+                example: ex.map(|w| w.iter().map(|l| lang.name(*l).to_string()).collect()),
+            }
         })
         .collect();
+    // An explanation that a run contradicts does not count: its point is as
+    // possible as any other.
+    let cannot_happen: BTreeSet<String> = missing_points
+        .iter()
+        .filter(|m| m.impossible.is_some())
+        .map(|m| m.point.clone())
+        .collect();
+    let impossible_points = cannot_happen.len();
     let outcome_points = PointCoverage {
         predicted: points.len(),
         realized: points.iter().filter(|p| p.runs > 0).count(),
+        impossible: impossible_points,
         points,
         missing: missing_points,
     };
@@ -193,6 +253,10 @@ fn of_program(path: &str, runs: &[&ScenarioResult]) -> Result<Coverage, SuiteErr
         (!too_many).then_some(TraceCoverage {
             predicted,
             realized: hit,
+            impossible: missing
+                .iter()
+                .filter(|m| cannot_happen.contains(&m.point))
+                .count(),
             missing,
         })
     } else {
@@ -203,6 +267,8 @@ fn of_program(path: &str, runs: &[&ScenarioResult]) -> Result<Coverage, SuiteErr
         main: lang.main_name.clone(),
         finite: a.facts.finite,
         runs: runs.len(),
+        abstract_names: abstract_names(program),
+        explanations: explained.as_ref().map(|e| e.path.clone()),
         outcome_points,
         traces,
     })

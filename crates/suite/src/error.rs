@@ -1,5 +1,6 @@
 //! What can stop a suite as a whole: a path that cannot be read, a program
-//! that does not load (coverage needs it), reports that do not merge.
+//! (or its coverage file) that does not load (coverage needs it), reports
+//! that do not merge, a shard the scheduler's variables do not give.
 //! A scenario that does not load stops nothing: it is a run that failed
 //! ([`crate::End::Error`]), with the message [`SuiteError::rendered`] gives.
 
@@ -54,12 +55,47 @@ pub enum SuiteError {
         /// The shard of the report that held it again, if it was one.
         shard: Option<Shard>,
     },
-    #[error("{}", missing_runs(missing, *total_runs, missing_shards.as_deref()))]
+    #[error("{}", missing_runs(missing, *total_runs))]
     MissingRuns {
         missing: Vec<usize>,
         total_runs: usize,
-        /// When the reports are shards: the shards none of them is.
-        missing_shards: Option<Vec<Shard>>,
+    },
+    #[error(
+        "{} and {} are not shards of one split: {} and {}",
+        first.display(),
+        other.display(),
+        split(*first_shard),
+        split(*other_shard)
+    )]
+    DifferentSplits {
+        first: PathBuf,
+        first_shard: Option<Shard>,
+        other: PathBuf,
+        other_shard: Option<Shard>,
+    },
+    #[error("shard {shard} is in two reports: {} and {}", first.display(), other.display())]
+    DuplicateShard {
+        shard: Shard,
+        first: PathBuf,
+        other: PathBuf,
+    },
+    #[error(
+        "the reports lack shard{} {}: merge the report of every shard",
+        plural(missing.len()),
+        list(missing)
+    )]
+    MissingShards { missing: Vec<Shard> },
+    #[error(
+        "--shard auto: no scheduler's variables are set; looked for SLURM_ARRAY_TASK_ID with \
+         SLURM_ARRAY_TASK_COUNT (a Slurm job array), JOB_COMPLETION_INDEX with --shard-count or \
+         TASKGRAM_SHARD_COUNT (a Kubernetes Indexed Job), TEST_SHARD_INDEX with TEST_TOTAL_SHARDS \
+         (Bazel); elsewhere give --shard i/n"
+    )]
+    NoScheduler,
+    #[error("--shard auto ({scheduler}): {problem}")]
+    SchedulerShard {
+        scheduler: &'static str,
+        problem: String,
     },
 }
 
@@ -91,22 +127,28 @@ fn plural(n: usize) -> &'static str {
     if n == 1 { "" } else { "s" }
 }
 
-fn missing_runs(missing: &[usize], total_runs: usize, missing_shards: Option<&[Shard]>) -> String {
+fn missing_runs(missing: &[usize], total_runs: usize) -> String {
     let shown: Vec<String> = missing.iter().take(10).map(|i| i.to_string()).collect();
     format!(
-        "the reports lack {} of the suite's {total_runs} runs (runs {}{}){}",
+        "the reports lack {} of the suite's {total_runs} runs (runs {}{})",
         missing.len(),
         shown.join(", "),
         if missing.len() > 10 { ", ..." } else { "" },
-        match missing_shards {
-            Some(s) => format!(
-                "; missing shards: {}",
-                s.iter()
-                    .map(Shard::to_string)
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ),
-            None => String::new(),
-        }
+    )
+}
+
+fn split(shard: Option<Shard>) -> String {
+    match shard {
+        Some(s) => format!("shard {s}"),
+        None => "the whole suite".into(),
+    }
+}
+
+fn list(shards: &[Shard]) -> String {
+    let shown: Vec<String> = shards.iter().take(10).map(Shard::to_string).collect();
+    format!(
+        "{}{}",
+        shown.join(", "),
+        if shards.len() > 10 { ", ..." } else { "" }
     )
 }

@@ -8,7 +8,9 @@
 //! [`digest`]); [`report`] assembles a report that is a pure function of the
 //! runs' results, with the trace coverage of each program ([`coverage`]), so
 //! a suite split into shards and [merged](mod@merge) gives exactly the report
-//! of the whole suite. Reports are written as JSON (serde), text
+//! of the whole suite; [`gate`] measures that coverage against a required
+//! level, with the outcome points a program's coverage file explains as
+//! impossible ([`impossible`]) left out. Reports are written as JSON (serde), text
 //! ([`report::text`]) or JUnit XML ([`report::junit`]).
 //!
 //! ```no_run
@@ -18,6 +20,7 @@
 //!     jobs: 2,
 //!     repeat: 1,
 //!     shard: None,
+//!     require_coverage: Some("points=100%".parse().unwrap()),
 //! };
 //! let report = run_suite(&cfg, None, &|_| {}).unwrap();
 //! assert_eq!(report.verdict(), Verdict::Passed);
@@ -30,14 +33,18 @@
 pub mod coverage;
 pub mod digest;
 pub mod error;
+pub mod gate;
+pub mod impossible;
 pub mod merge;
 pub mod plan;
 pub mod report;
 pub mod run;
+pub mod scheduler;
 pub mod sweep;
 
 pub use coverage::Coverage;
 pub use error::SuiteError;
+pub use gate::Requirement;
 pub use merge::{merge, merge_files};
 pub use plan::{Job, Plan, Shard, SweepInfo, plan};
 pub use quick_junit;
@@ -58,6 +65,9 @@ pub struct SuiteConfig {
     /// Run each scenario this many times and require identical results.
     pub repeat: usize,
     pub shard: Option<Shard>,
+    /// Gate the report's coverage ([`gate`]). With a shard it measures
+    /// the shard's runs only: gate the merged report instead.
+    pub require_coverage: Option<Requirement>,
 }
 
 /// Plan, run and report a suite: what `taskgram test` does, without the
@@ -72,5 +82,9 @@ pub fn run_suite(
     let plan = plan(&cfg.paths)?;
     let jobs = plan.select(cfg.shard);
     let results = run_jobs(&jobs, cfg.jobs, cfg.repeat, stop, done);
-    TestReport::of_plan(&plan, cfg.shard, results)
+    let mut report = TestReport::of_plan(&plan, cfg.shard, results)?;
+    if let Some(r) = &cfg.require_coverage {
+        report.require(r);
+    }
+    Ok(report)
 }

@@ -40,7 +40,9 @@ pub fn merge_files(paths: &[PathBuf]) -> Result<TestReport, SuiteError> {
 
 /// Merge saved reports, each with the path it was read from, recomputing
 /// coverage and sweep distributions. The shards must come from the same
-/// expansion and together hold every run exactly once.
+/// expansion and the same split (`i/n` with one `n`), each shard once and
+/// every shard there, and together hold every run exactly once. The merged
+/// report has no coverage gate: apply one with [`TestReport::require`].
 pub fn merge(reports: &[(PathBuf, String)]) -> Result<TestReport, SuiteError> {
     let mut saved = Vec::new();
     for (path, text) in reports {
@@ -54,8 +56,6 @@ pub fn merge(reports: &[(PathBuf, String)]) -> Result<TestReport, SuiteError> {
     let Some((first_path, first)) = saved.first() else {
         return Err(SuiteError::NoReports);
     };
-    let mut results: BTreeMap<usize, ScenarioResult> = BTreeMap::new();
-    let mut programs = BTreeSet::new();
     for (path, r) in &saved {
         if r.expansion != first.expansion
             || r.total_runs != first.total_runs
@@ -66,6 +66,11 @@ pub fn merge(reports: &[(PathBuf, String)]) -> Result<TestReport, SuiteError> {
                 other: (*path).clone(),
             });
         }
+    }
+    check_shards(&saved)?;
+    let mut results: BTreeMap<usize, ScenarioResult> = BTreeMap::new();
+    let mut programs = BTreeSet::new();
+    for (path, r) in &saved {
         programs.extend(r.coverage.iter().map(|c| c.program.clone()));
         for s in &r.scenarios {
             if s.index >= r.total_runs {
@@ -89,23 +94,9 @@ pub fn merge(reports: &[(PathBuf, String)]) -> Result<TestReport, SuiteError> {
         .filter(|i| !results.contains_key(i))
         .collect();
     if !missing.is_empty() {
-        let missing_shards = first.shard.map(|s| {
-            let have: BTreeSet<usize> = saved
-                .iter()
-                .filter_map(|(_, r)| r.shard.map(|s| s.index))
-                .collect();
-            (0..s.count)
-                .filter(|i| !have.contains(i))
-                .map(|index| Shard {
-                    index,
-                    count: s.count,
-                })
-                .collect()
-        });
         return Err(SuiteError::MissingRuns {
             missing,
             total_runs: first.total_runs,
-            missing_shards,
         });
     }
     TestReport::assemble(
@@ -116,4 +107,42 @@ pub fn merge(reports: &[(PathBuf, String)]) -> Result<TestReport, SuiteError> {
         &programs.into_iter().collect::<Vec<_>>(),
         &first.sweeps,
     )
+}
+
+/// Shards of one split (`i/n` with the same `n`, or one whole report),
+/// each once, all of them: a shard whose report is missing is refused even
+/// when it had no runs, since its job may have failed.
+fn check_shards(saved: &[(&PathBuf, SavedReport)]) -> Result<(), SuiteError> {
+    let (first_path, first) = &saved[0];
+    let mut seen: BTreeMap<usize, &PathBuf> = BTreeMap::new();
+    for (path, r) in saved {
+        let split = |s: Option<Shard>| s.map(|s| s.count);
+        if split(r.shard) != split(first.shard) {
+            return Err(SuiteError::DifferentSplits {
+                first: (*first_path).clone(),
+                first_shard: first.shard,
+                other: (*path).clone(),
+                other_shard: r.shard,
+            });
+        }
+        if let Some(shard) = r.shard
+            && let Some(earlier) = seen.insert(shard.index, path)
+        {
+            return Err(SuiteError::DuplicateShard {
+                shard,
+                first: earlier.clone(),
+                other: (*path).clone(),
+            });
+        }
+    }
+    if let Some(count) = first.shard.map(|s| s.count) {
+        let missing: Vec<Shard> = (0..count)
+            .filter(|i| !seen.contains_key(i))
+            .map(|index| Shard { index, count })
+            .collect();
+        if !missing.is_empty() {
+            return Err(SuiteError::MissingShards { missing });
+        }
+    }
+    Ok(())
 }

@@ -1,11 +1,14 @@
 //! The bundled scenarios and the suite machinery behind `taskgram test`, run
-//! through the library on the real simulator: coverage, sweeps, shards and
-//! their merge, the determinism check, bad input, and the JUnit report.
+//! through the library on the real simulator: coverage and its gate, the
+//! coverage files' explanations, sweeps, shards and their merge, the
+//! determinism check, bad input, and the JUnit report.
 
 use std::path::{Path, PathBuf};
 use taskgram_suite::quick_junit::{NonSuccessKind, Report, TestCaseStatus};
 use taskgram_suite::report::junit;
-use taskgram_suite::{Coverage, End, ScenarioResult, SuiteConfig, TestReport, Verdict};
+use taskgram_suite::{
+    Coverage, End, Requirement, ScenarioResult, SuiteConfig, TestReport, Verdict,
+};
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
@@ -17,6 +20,7 @@ fn suite_of(paths: &[&str], shard: Option<&str>, repeat: usize) -> TestReport {
         jobs: 2,
         repeat,
         shard: shard.map(|s| s.parse().unwrap()),
+        require_coverage: None,
     };
     taskgram_suite::run_suite(&cfg, None, &|_| {}).unwrap_or_else(|e| panic!("{e}"))
 }
@@ -69,6 +73,82 @@ fn every_bundled_scenario_passes_and_figure_1_is_covered() {
         (c.outcome_points.realized, c.outcome_points.predicted),
         (7, 7)
     );
+    bundled_suite_meets_every_point_and_a_sixth_of_the_traces(report);
+}
+
+fn requirement(spec: &str) -> Requirement {
+    spec.parse().unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The gate on the bundled suite: every outcome point that can happen is
+/// realized (peg-in-hole's and search's coverage files explain three that
+/// cannot), and the least covered finite language, preshape's 50
+/// interleavings, has 8 of its traces realized: 16 %.
+fn bundled_suite_meets_every_point_and_a_sixth_of_the_traces(mut report: TestReport) {
+    let peg = report
+        .coverage
+        .iter()
+        .find(|c| c.program.ends_with("peg-in-hole/insert.task"))
+        .unwrap();
+    assert_eq!(
+        peg.explanations.as_deref(),
+        Some("scenarios/peg-in-hole/insert.coverage.toml")
+            .map(|p| root().join(p))
+            .map(|p| taskgram_suite::plan::normalize(&p))
+            .as_deref()
+    );
+    let p = &peg.outcome_points;
+    assert_eq!((p.realized, p.predicted, p.impossible), (9, 11, 2));
+    let reasons: Vec<(&str, bool)> = p
+        .missing
+        .iter()
+        .map(|m| (m.point.as_str(), m.impossible.is_some()))
+        .collect();
+    assert_eq!(reasons, [("¬G_insert", true), ("C_chamfer", true)]);
+    let t = peg.traces.as_ref().unwrap();
+    assert_eq!((t.realized, t.predicted, t.impossible), (9, 13, 2));
+
+    report.require(&requirement("points=100%,traces=16%"));
+    let gate = report.coverage_gate.as_ref().unwrap();
+    assert!(gate.passed, "{gate:#?}");
+    assert_eq!(report.verdict(), Verdict::Passed);
+    let gated: Vec<&str> = gate
+        .programs
+        .iter()
+        .filter(|p| p.not_gated.is_none())
+        .map(|p| p.program.rsplit('/').next().unwrap())
+        .collect();
+    // The four programs of scenarios/examples are abstract: not gated.
+    assert_eq!(
+        gated,
+        ["fig1.task", "insert.task", "preshape.task", "search.task"]
+    );
+    let peg_gate = gate
+        .programs
+        .iter()
+        .find(|g| g.program.ends_with("peg-in-hole/insert.task"))
+        .unwrap();
+    let m = peg_gate.traces.as_ref().unwrap();
+    assert_eq!((m.realized, m.counted), (9, 11));
+    assert_eq!(
+        m.missing,
+        [
+            "C_grip G_grip C_insert C_approach ¬I_insert",
+            "C_grip G_grip C_insert C_approach G_approach C_chamfer ¬I_insert"
+        ]
+    );
+
+    report.require(&requirement("traces=17%"));
+    let gate = report.coverage_gate.as_ref().unwrap();
+    assert!(!gate.passed);
+    assert_eq!(report.verdict(), Verdict::Uncovered);
+    let below: Vec<&str> = gate
+        .programs
+        .iter()
+        .filter(|p| p.traces.as_ref().is_some_and(|m| !m.passed))
+        .map(|p| p.program.rsplit('/').next().unwrap())
+        .collect();
+    assert_eq!(below, ["preshape.task"]);
 }
 
 #[test]
@@ -101,6 +181,136 @@ fn leaving_out_one_fault_scenario_names_exactly_its_trace_and_point() {
         p.missing[0].example.as_deref(),
         Some(&["C_P", "G_P", "C_Q", "¬I_Q"].map(String::from)[..])
     );
+
+    // The gate names the one point and the one trace.
+    let mut report = report;
+    report.require(&requirement("points=100%,traces=80%"));
+    assert_eq!(report.verdict(), Verdict::Uncovered);
+    let g = &report.coverage_gate.as_ref().unwrap().programs[0];
+    let (points, traces) = (g.points.as_ref().unwrap(), g.traces.as_ref().unwrap());
+    assert_eq!(
+        (points.realized, points.counted, points.passed),
+        (6, 7, false)
+    );
+    assert_eq!(points.missing, ["¬I_Q"]);
+    // 6 of 7 is 85.7 %: enough for 80 %.
+    assert!(traces.passed, "{traces:?}");
+    let mut text = Vec::new();
+    taskgram_suite::report::text::write(&report, "", &mut text).unwrap();
+    let text = String::from_utf8(text).unwrap();
+    assert!(
+        text.contains("\ncoverage required (points=100%,traces=80%): NOT met\n"),
+        "{text}"
+    );
+    assert!(
+        text.contains(
+            "scenarios/paper-fig1/fig1.task: outcome points 6 of 7 (85.7 %, BELOW 100 %), \
+             traces 6 of 7 (85.7 %)\n    missing outcome points: ¬I_Q\n"
+        ),
+        "{text}"
+    );
+    let junit = junit_of(&report);
+    let coverage = junit
+        .test_suites
+        .iter()
+        .find(|s| s.name.as_str() == junit::COVERAGE_SUITE)
+        .expect("a coverage test suite");
+    match &coverage.test_cases[0].status {
+        TestCaseStatus::NonSuccess {
+            kind: NonSuccessKind::Failure,
+            message: Some(m),
+            description: Some(d),
+            ..
+        } => {
+            let (m, d) = (m.as_str(), d.as_str());
+            assert!(
+                m.starts_with("coverage below the requirement: outcome points: 6 of 7"),
+                "{m}"
+            );
+            assert!(d.contains("missing:\n  ¬I_Q"), "{d}");
+        }
+        other => panic!("not a failure: {other:?}"),
+    }
+}
+
+/// A copy of figure 1's program in a temporary directory with a coverage
+/// file, and the scenarios named run against that copy.
+fn fig1_copy_with(coverage_file: &str, scenarios: &[&str]) -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    let fig1 = root().join("scenarios/paper-fig1");
+    std::fs::copy(fig1.join("fig1.task"), dir.path().join("fig1.task")).unwrap();
+    std::fs::write(dir.path().join("fig1.coverage.toml"), coverage_file).unwrap();
+    let urdf = root().join("robots/ur5e_probe/ur5e_probe.urdf");
+    for name in scenarios {
+        let text = std::fs::read_to_string(fig1.join(name)).unwrap().replace(
+            "\"../../robots/ur5e_probe/ur5e_probe.urdf\"",
+            &format!("{:?}", urdf.display().to_string()),
+        );
+        std::fs::write(dir.path().join(name), text).unwrap();
+    }
+    dir
+}
+
+#[test]
+fn an_explanation_a_run_contradicts_is_reported_and_does_not_count() {
+    let dir = fig1_copy_with(
+        "[impossible]\n\"¬I_Q\" = \"nothing pushes the tool off the table\"\n\
+         C_R = \"the wall is always there\"\n",
+        &["q-push.toml"],
+    );
+    let mut report = suite_of(&[dir.path().to_str().unwrap()], None, 1);
+    assert!(
+        report.scenarios[0].passed,
+        "{}",
+        describe(&report.scenarios[0])
+    );
+    let c = &report.coverage[0];
+    let p = &c.outcome_points;
+    // ¬I_Q happened: only C_R still counts as impossible.
+    assert_eq!((p.realized, p.predicted, p.impossible), (1, 7, 1));
+    let q = p.points.iter().find(|q| q.point == "¬I_Q").unwrap();
+    assert_eq!(q.runs, 1);
+    assert_eq!(
+        q.impossible.as_deref(),
+        Some("nothing pushes the tool off the table")
+    );
+    let mut text = Vec::new();
+    taskgram_suite::report::text::write(&report, "", &mut text).unwrap();
+    let text = String::from_utf8(text).unwrap();
+    assert!(
+        text.contains("¬I_Q is realized by 1 run, yet ")
+            && text.contains("the explanation is wrong"),
+        "{text}"
+    );
+    report.require(&requirement("points=100%"));
+    let m = report.coverage_gate.as_ref().unwrap().programs[0]
+        .points
+        .clone()
+        .unwrap();
+    // 7 predicted, C_R explained: 6 count, ¬I_Q among the realized.
+    assert_eq!((m.realized, m.counted), (1, 6));
+    // In the program's order of points: success, failures, non-terminations.
+    assert_eq!(m.missing, ["success", "¬I_P", "¬I_R", "C_P", "C_Q"]);
+}
+
+#[test]
+fn a_coverage_file_naming_no_outcome_point_stops_the_suite_at_its_place() {
+    let dir = fig1_copy_with("[impossible]\nG_Q = \"typo\"\n", &[]);
+    let cfg = SuiteConfig {
+        paths: vec![dir.path().to_path_buf()],
+        jobs: 1,
+        repeat: 1,
+        shard: None,
+        require_coverage: None,
+    };
+    let e = taskgram_suite::run_suite(&cfg, None, &|_| {}).unwrap_err();
+    let text = e.rendered();
+    assert!(text.contains("E0441"), "{text}");
+    assert!(
+        text.contains("`G_Q` is not an outcome point of the program"),
+        "{text}"
+    );
+    assert!(text.contains("fig1.coverage.toml:2:1"), "{text}");
 }
 
 #[test]
@@ -196,7 +406,51 @@ fn wall_sweep_ends_by_position_and_two_shards_merge_to_the_whole() {
     );
     // One shard alone is not the suite.
     let err = taskgram_suite::merge(&shards[..1]).unwrap_err().to_string();
-    assert!(err.contains("missing shards: 1/2"), "{err}");
+    assert_eq!(
+        err,
+        "the reports lack shard 1/2: merge the report of every shard"
+    );
+    // Nor is a shard twice.
+    let twice = [shards[0].clone(), shards[1].clone(), shards[0].clone()];
+    let err = taskgram_suite::merge(&twice).unwrap_err().to_string();
+    assert_eq!(err, "shard 0/2 is in two reports: 0/2 and 0/2");
+    // Shards of different splits do not merge.
+    let relabel = |(path, text): &(PathBuf, String), from: &str, to: &str| {
+        assert!(text.contains(from), "{text}");
+        (path.clone(), text.replace(from, to))
+    };
+    let other_split = [
+        shards[0].clone(),
+        relabel(
+            &shards[1],
+            r#""shard":{"index":1,"count":2}"#,
+            r#""shard":{"index":1,"count":3}"#,
+        ),
+    ];
+    let err = taskgram_suite::merge(&other_split).unwrap_err().to_string();
+    assert_eq!(
+        err,
+        "0/2 and 1/2 are not shards of one split: shard 0/2 and shard 1/3"
+    );
+    // Every shard's report must be there, even when together they hold every
+    // run: a shard without runs may be a job that failed.
+    let of_three = [
+        relabel(
+            &shards[0],
+            r#""shard":{"index":0,"count":2}"#,
+            r#""shard":{"index":0,"count":3}"#,
+        ),
+        relabel(
+            &shards[1],
+            r#""shard":{"index":1,"count":2}"#,
+            r#""shard":{"index":1,"count":3}"#,
+        ),
+    ];
+    let err = taskgram_suite::merge(&of_three).unwrap_err().to_string();
+    assert_eq!(
+        err,
+        "the reports lack shard 2/3: merge the report of every shard"
+    );
 }
 
 #[test]
@@ -288,7 +542,7 @@ fn a_bad_sweep_is_a_run_that_did_not_load_naming_the_parameter_and_its_line() {
     };
     assert_eq!(*kind, NonSuccessKind::Error);
     assert!(
-        message.as_deref().is_some_and(|m| m.contains("E0423")),
+        message.as_deref().is_some_and(|m| m.contains("E0433")),
         "{message:?}"
     );
     // Nothing ran: no trace to show.
@@ -355,6 +609,7 @@ fn a_missing_path_stops_the_suite_naming_it() {
         jobs: 1,
         repeat: 1,
         shard: None,
+        require_coverage: None,
     };
     let e = taskgram_suite::run_suite(&cfg, None, &|_| {}).unwrap_err();
     assert!(e.rendered().starts_with("error: cannot read `"), "{e}");

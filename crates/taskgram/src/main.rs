@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use taskgram::bench;
 use taskgram::commands::{
-    analyse, check, explain, run as run_cmd, test, trace as trace_cmd, traces,
+    analyse, check, explain, export, run as run_cmd, test, trace as trace_cmd, traces,
 };
 use taskgram::{Format, InputError, exit, load_program};
 
@@ -132,6 +132,16 @@ Exit status: 0 when the trace is a member, matches the expectation and every rec
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },
+    /// A recording's signals as CSV files, one per signal group (wrench, joints, tool pose,
+    /// servo commands, predicate margins, events, active tasks), for pandas or a spreadsheet.
+    #[command(after_help = export::EXPORT_HELP)]
+    Export {
+        /// The MCAP file written by `taskgram run --mcap`.
+        recording: PathBuf,
+        /// Write the CSV files into DIR (created if needed).
+        #[arg(long, value_name = "DIR")]
+        csv: PathBuf,
+    },
     /// Static analysis: warnings, whether the language is finite, and the
     /// outcome points with a shortest example trace for each.
     Analyse {
@@ -157,6 +167,7 @@ Exit status: 0; 2 for a code taskgram does not have (with the closest codes)."
     Test(test::TestArgs),
     /// Merge the JSON reports of shards (`taskgram test --shard i/n
     /// --output FILE`) into the report of the whole suite.
+    #[command(after_help = test::MERGE_HELP)]
     Merge(test::MergeArgs),
     /// Measure, side by side in one run: the executor's tick against the bare physics step,
     /// recording on against off, the real-time factor by solver iterations, analysis scaling
@@ -271,6 +282,10 @@ fn run(command: Command, color: bool) -> Result<i32, InputError> {
             let member =
                 check::run(&loaded, &check::CheckConfig { trace, format }, &mut out).map_err(io)?;
             if member { exit::OK } else { exit::FAIL }
+        }
+        Command::Export { recording, csv } => {
+            export::run(&recording, &csv, &mut out)?;
+            exit::OK
         }
         Command::Trace { recording, format } => {
             let run = trace_cmd::read(&recording)?;

@@ -214,8 +214,23 @@ fn test_and_merge_reports_match_their_schema() {
     }
     let mut args = vec!["merge", "--format", "json"];
     args.extend(shards.iter().map(String::as_str));
+    args.extend(["--require-coverage", "points=100%,traces=50%"]);
     let (code, out, err) = taskgram(&args);
     assert!(code == 0 || code == 1, "{err}");
-    let json = validate(&v, "merge", &out);
+    let json = validate(&v, "merge --require-coverage", &out);
     assert!(json["shard"].is_null());
+    assert!(json["coverage_gate"]["programs"][0]["points"].is_object());
+
+    // Programs that cannot run (abstract tasks): not gated.
+    let (code, out, err) = taskgram(&[
+        "test",
+        "scenarios/examples",
+        "--format",
+        "json",
+        "--require-coverage",
+        "points=100%",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let json = validate(&v, "test scenarios/examples --require-coverage", &out);
+    assert!(json["coverage_gate"]["programs"][0]["not_gated"].is_string());
 }

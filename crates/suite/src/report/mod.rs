@@ -8,6 +8,7 @@ pub mod text;
 
 use crate::coverage::{self, Coverage};
 use crate::error::SuiteError;
+use crate::gate::{CoverageGate, Requirement};
 use crate::plan::{Plan, Shard, SweepInfo};
 use crate::run::{End, ScenarioResult};
 use serde::{Deserialize, Serialize};
@@ -52,15 +53,20 @@ pub struct TestReport {
     pub scenarios: Vec<ScenarioResult>,
     pub coverage: Vec<Coverage>,
     pub sweeps: Vec<SweepSummary>,
+    /// The coverage gate, when one was required ([`TestReport::require`]).
+    #[serde(default)]
+    pub coverage_gate: Option<CoverageGate>,
 }
 
 /// What a report says about the suite as a whole.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Verdict {
-    /// Every run passed.
+    /// Every run passed (and coverage met what was required).
     Passed,
     /// A run failed: not a member, not as expected, not deterministic.
     Failed,
+    /// Every run passed, but coverage is below what was required.
+    Uncovered,
     /// A scenario could not be loaded: bad input.
     BadInput,
 }
@@ -99,7 +105,16 @@ impl TestReport {
             scenarios,
             coverage,
             sweeps,
+            coverage_gate: None,
         })
+    }
+
+    /// Gate the report's coverage on `requirement` ([`crate::gate`]): the
+    /// verdict is [`Verdict::Uncovered`] when a program falls below it. On
+    /// a shard's report this measures the shard's runs only; gate the
+    /// merged report instead.
+    pub fn require(&mut self, requirement: &Requirement) {
+        self.coverage_gate = Some(requirement.gate(&self.coverage));
     }
 
     /// The report of `shard` of `plan` from the results of its runs.
@@ -119,12 +134,14 @@ impl TestReport {
     }
 
     /// Bad input when a scenario could not be loaded, else failed when a run
-    /// failed, else passed.
+    /// failed, else uncovered when the coverage gate failed, else passed.
     pub fn verdict(&self) -> Verdict {
         if self.scenarios.iter().any(|s| s.end == End::Error) {
             Verdict::BadInput
         } else if self.summary.failed > 0 {
             Verdict::Failed
+        } else if self.coverage_gate.as_ref().is_some_and(|g| !g.passed) {
+            Verdict::Uncovered
         } else {
             Verdict::Passed
         }

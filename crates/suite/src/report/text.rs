@@ -1,10 +1,11 @@
 //! The text report of a suite: one line per run (passed runs of a large
 //! sweep left out), the reasons of each failure with the realized trace and
 //! its times, each sweep's distribution of outcome points, each program's
-//! coverage, and a closing count.
+//! coverage, the coverage gate if one was required, and a closing count.
 
 use super::{TestReport, failure_reasons, point_or_end};
 use crate::coverage::{self, Coverage};
+use crate::gate::CoverageGate;
 use crate::run::{End, ScenarioResult};
 use std::io::{self, Write};
 
@@ -12,6 +13,8 @@ use std::io::{self, Write};
 pub const LIST_SWEEP_RUNS: usize = 50;
 /// Text output lists at most this many missing traces per program.
 pub const LIST_MISSING_TRACES: usize = 20;
+/// The coverage gate names at most this many of a program's missing traces.
+pub const GATE_MISSING_TRACES: usize = 5;
 
 /// `PASS`, `FAIL`, or `ERROR` for a run that did not load.
 pub fn status(r: &ScenarioResult) -> &'static str {
@@ -125,17 +128,87 @@ pub fn write(report: &TestReport, footer: &str, out: &mut dyn Write) -> io::Resu
     for c in &report.coverage {
         write_coverage(c, out)?;
     }
+    if let Some(g) = &report.coverage_gate {
+        write_gate(g, out)?;
+    }
     let s = &report.summary;
     let errors = if s.errors > 0 {
         format!(" ({} could not run)", s.errors)
     } else {
         String::new()
     };
+    let gate = match &report.coverage_gate {
+        Some(g) if g.passed => format!("; coverage {} met", g.required),
+        Some(g) => format!("; coverage {} NOT met", g.required),
+        None => String::new(),
+    };
     writeln!(
         out,
-        "\n{} passed, {} failed{errors}{footer}",
+        "\n{} passed, {} failed{errors}{gate}{footer}",
         s.passed, s.failed
     )
+}
+
+/// The coverage gate: a line per program, and what is missing where a
+/// level is not met.
+fn write_gate(g: &CoverageGate, out: &mut dyn Write) -> io::Result<()> {
+    writeln!(
+        out,
+        "\ncoverage required ({}): {}",
+        g.required,
+        if g.passed { "met" } else { "NOT met" }
+    )?;
+    for p in &g.programs {
+        if let Some(why) = &p.not_gated {
+            writeln!(out, "  {}: not gated: {why}", p.program)?;
+            continue;
+        }
+        let measures = [("outcome points", &p.points), ("traces", &p.traces)];
+        let mut parts: Vec<String> = measures
+            .iter()
+            .filter_map(|(what, m)| {
+                let m = m.as_ref()?;
+                let below = if m.passed {
+                    String::new()
+                } else {
+                    format!(", BELOW {} %", m.required_percent)
+                };
+                Some(format!(
+                    "{what} {} of {} ({:.1} %{below})",
+                    m.realized, m.counted, m.percent
+                ))
+            })
+            .collect();
+        if let Some(why) = &p.traces_not_gated {
+            parts.push(format!("traces not gated ({why})"));
+        }
+        writeln!(out, "  {}: {}", p.program, parts.join(", "))?;
+        for (what, m) in measures {
+            let Some(m) = m.as_ref().filter(|m| !m.passed) else {
+                continue;
+            };
+            // Traces are listed under the program's coverage above; a few
+            // here say what kind is missing.
+            let (limit, sep) = if what == "traces" {
+                (GATE_MISSING_TRACES, "; ")
+            } else {
+                (usize::MAX, ", ")
+            };
+            let shown: Vec<&str> = m.missing.iter().take(limit).map(String::as_str).collect();
+            let more = m.missing.len() - shown.len();
+            writeln!(
+                out,
+                "    missing {what}: {}{}",
+                shown.join(sep),
+                if more > 0 {
+                    format!("{sep}... and {more} more (listed above)")
+                } else {
+                    String::new()
+                }
+            )?;
+        }
+    }
+    Ok(())
 }
 
 fn write_coverage(c: &Coverage, out: &mut dyn Write) -> io::Result<()> {
@@ -148,9 +221,17 @@ fn write_coverage(c: &Coverage, out: &mut dyn Write) -> io::Result<()> {
             None if c.finite => String::new(),
             None => ", an infinite language".into(),
         };
+        let nobody = if c.abstract_names.is_empty() {
+            "no scenario runs it".to_string()
+        } else {
+            format!(
+                "no scenario can run it (abstract: {})",
+                c.abstract_names.join(", ")
+            )
+        };
         return writeln!(
             out,
-            "\ncoverage of {} (main `{}`): no scenario runs it ({} outcome points{traces})",
+            "\ncoverage of {} (main `{}`): {nobody} ({} outcome points{traces})",
             c.program, c.main, p.predicted
         );
     }
@@ -162,9 +243,13 @@ fn write_coverage(c: &Coverage, out: &mut dyn Write) -> io::Result<()> {
         c.runs,
         if c.runs == 1 { "" } else { "s" }
     )?;
+    let impossible = match (&c.explanations, p.impossible) {
+        (Some(file), n) if n > 0 => format!(" ({n} cannot happen, says {file})"),
+        _ => String::new(),
+    };
     writeln!(
         out,
-        "  outcome points: {} of {} realized{}",
+        "  outcome points: {} of {} realized{impossible}{}",
         p.realized,
         p.predicted,
         if p.missing.is_empty() {
@@ -180,12 +265,27 @@ fn write_coverage(c: &Coverage, out: &mut dyn Write) -> io::Result<()> {
         .max()
         .unwrap_or(0);
     for m in &p.missing {
-        let ex = match &m.example {
-            Some(e) if e.is_empty() => "ε".to_string(),
-            Some(e) => e.join(" "),
-            None => "(no example within the search bound)".into(),
+        let ex = match (&m.impossible, &m.example) {
+            (Some(why), _) => format!("cannot happen: {why}"),
+            (None, Some(e)) if e.is_empty() => "e.g. ε".to_string(),
+            (None, Some(e)) => format!("e.g. {}", e.join(" ")),
+            (None, None) => "(no example within the search bound)".into(),
         };
-        writeln!(out, "    {:<w$}  {:<14}  e.g. {ex}", m.point, m.outcome)?;
+        writeln!(out, "    {:<w$}  {:<14}  {ex}", m.point, m.outcome)?;
+    }
+    for q in p
+        .points
+        .iter()
+        .filter(|q| q.runs > 0 && q.impossible.is_some())
+    {
+        writeln!(
+            out,
+            "  {} is realized by {} run{}, yet {} says it cannot happen: the explanation is wrong",
+            q.point,
+            q.runs,
+            if q.runs == 1 { "" } else { "s" },
+            c.explanations.as_deref().unwrap_or("the coverage file")
+        )?;
     }
     match &c.traces {
         None if c.finite => writeln!(
@@ -198,9 +298,14 @@ fn write_coverage(c: &Coverage, out: &mut dyn Write) -> io::Result<()> {
             "  traces: the language is infinite; covered by outcome points only"
         )?,
         Some(t) => {
+            let impossible = if t.impossible > 0 {
+                format!(" ({} end at points that cannot happen)", t.impossible)
+            } else {
+                String::new()
+            };
             writeln!(
                 out,
-                "  traces: {} of {} realized{}",
+                "  traces: {} of {} realized{impossible}{}",
                 t.realized,
                 t.predicted,
                 if t.missing.is_empty() {
@@ -209,6 +314,11 @@ fn write_coverage(c: &Coverage, out: &mut dyn Write) -> io::Result<()> {
                     "; never realized:"
                 }
             )?;
+            let cannot = |point: &str| {
+                p.missing
+                    .iter()
+                    .any(|m| m.point == point && m.impossible.is_some())
+            };
             for m in t.missing.iter().take(LIST_MISSING_TRACES) {
                 let events = if m.events.is_empty() {
                     "ε".to_string()
@@ -217,8 +327,14 @@ fn write_coverage(c: &Coverage, out: &mut dyn Write) -> io::Result<()> {
                 };
                 writeln!(
                     out,
-                    "    {events}  ({}, outcome point {})",
-                    m.outcome, m.point
+                    "    {events}  ({}, outcome point {}{})",
+                    m.outcome,
+                    m.point,
+                    if cannot(&m.point) {
+                        ", cannot happen"
+                    } else {
+                        ""
+                    }
                 )?;
             }
             if t.missing.len() > LIST_MISSING_TRACES {

@@ -3,6 +3,7 @@
 pub mod analyse;
 pub mod check;
 pub mod explain;
+pub mod export;
 pub mod run;
 pub mod test;
 pub mod trace;
