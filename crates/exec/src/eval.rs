@@ -3,7 +3,7 @@
 
 use crate::vocab::{CPred, Expr, Signal};
 use taskgram_language::lexer::CmpOp;
-use taskgram_sim::nalgebra::{Isometry3, Vector3};
+use taskgram_sim::nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use taskgram_sim::{FingerContact, Sim, ToolContact};
 
 /// What the sensors say this tick, read once and shared by every predicate
@@ -15,9 +15,13 @@ pub struct Sensed {
     pub world_from_tool: Isometry3<f64>,
     pub tool_velocity_mps: Vector3<f64>,
     pub tool_angular_radps: Vector3<f64>,
-    /// Force and torque the environment exerts on the tool.
+    /// Force and torque the environment exerts on the tool (see [`taskgram_sim::Wrench`] for
+    /// the conventions): world axes, the torque about the sensor origin.
     pub force_world_n: Vector3<f64>,
     pub torque_world_nm: Vector3<f64>,
+    /// The torque about the tool point, world axes: what `tx ty tz` and torque laws read.
+    pub torque_at_tool_world_nm: Vector3<f64>,
+    /// The sensor's own reading: sensor axes, torque about the sensor origin.
     pub force_sensor_n: Vector3<f64>,
     pub torque_sensor_nm: Vector3<f64>,
     pub contacts: Vec<ToolContact>,
@@ -38,6 +42,7 @@ impl Sensed {
             tool_angular_radps: omega,
             force_world_n: w.force_world_n,
             torque_world_nm: w.torque_world_nm,
+            torque_at_tool_world_nm: w.torque_at_tool_world_nm,
             force_sensor_n: w.force_sensor_n,
             torque_sensor_nm: w.torque_sensor_nm,
             contacts: sim.contacts(),
@@ -89,6 +94,33 @@ pub struct Env<'a> {
     pub sim: &'a Sim,
     /// When the owning servo started (for `elapsed`).
     pub started_secs: f64,
+    /// The rotation `world_from_task` of the owning servo's task frame this tick, in whose axes
+    /// force, torque and velocity components are read; `None` for the world's.
+    pub axes: Option<UnitQuaternion<f64>>,
+}
+
+impl Env<'_> {
+    /// A world-frame vector's components in the task frame.
+    fn in_task(&self, v: &Vector3<f64>) -> Vector3<f64> {
+        match &self.axes {
+            None => *v,
+            Some(r) => r.inverse() * v,
+        }
+    }
+}
+
+/// The angle of the rotation between two orientations, rad, in [0, π]; exact near 0 (unlike
+/// `acos` of the quaternion's scalar).
+pub fn angle_between(a: &UnitQuaternion<f64>, b: &UnitQuaternion<f64>) -> f64 {
+    let q = a.inverse() * b;
+    2.0 * q.imag().norm().atan2(q.scalar().abs())
+}
+
+/// The angle between the tool's z axis and the world's −z, rad.
+pub fn tilt(world_from_tool: &Isometry3<f64>) -> f64 {
+    let z = world_from_tool.rotation * Vector3::z();
+    let down = -Vector3::z();
+    z.cross(&down).norm().atan2(z.dot(&down))
 }
 
 /// The predicate's value and margin: positive when true, in the
@@ -149,9 +181,27 @@ pub fn eval(p: &CPred, env: &Env<'_>, state: &mut PredState) -> (bool, f64) {
                 (false, margin)
             }
         }
-        CPred::At { target, tol_m } => {
-            let d = (env.sensed.tool_position() - Vector3::from(*target)).norm();
-            (d <= *tol_m, tol_m - d)
+        CPred::At {
+            target,
+            tol_m,
+            rpy,
+            angle_tol_rad,
+        } => {
+            let position = target.map(|t| {
+                let d = (env.sensed.tool_position() - Vector3::from(t)).norm();
+                (d <= *tol_m, tol_m - d)
+            });
+            let orientation = rpy.map(|[r, p, y]| {
+                let goal = UnitQuaternion::from_euler_angles(r, p, y);
+                let a = angle_between(&goal, &env.sensed.world_from_tool.rotation);
+                (a <= *angle_tol_rad, angle_tol_rad - a)
+            });
+            match (position, orientation) {
+                (Some(p), None) => p,
+                (None, Some(o)) => o,
+                (Some((vp, mp)), Some((vo, mo))) => (vp && vo, mp.min(mo)),
+                (None, None) => (false, -1.0),
+            }
         }
         CPred::Contact { object } => {
             let f = match object {
@@ -224,15 +274,21 @@ fn value(e: &Expr, env: &Env<'_>) -> f64 {
         Expr::Distance(o) => env.sim.distance_to(o).unwrap_or(f64::INFINITY),
         Expr::ContactForce(o) => s.contact_force(o).unwrap_or(0.0),
         Expr::Signal(sig) => match *sig {
-            Signal::Force(i) => s.force_world_n[i],
-            Signal::Torque(i) => s.torque_world_nm[i],
+            Signal::Force(i) => env.in_task(&s.force_world_n)[i],
+            Signal::Torque(i) => env.in_task(&s.torque_at_tool_world_nm)[i],
             Signal::ForceNorm => s.force_world_n.norm(),
-            Signal::TorqueNorm => s.torque_world_nm.norm(),
+            Signal::TorqueNorm => s.torque_at_tool_world_nm.norm(),
             Signal::SensorForce(i) => s.force_sensor_n[i],
             Signal::SensorTorque(i) => s.torque_sensor_nm[i],
             Signal::Position(i) => s.tool_position()[i],
-            Signal::Velocity(i) => s.tool_velocity_mps[i],
+            Signal::Velocity(i) => env.in_task(&s.tool_velocity_mps)[i],
             Signal::Speed => s.tool_velocity_mps.norm(),
+            Signal::Orientation(i) => {
+                let (roll, pitch, yaw) = s.world_from_tool.rotation.euler_angles();
+                [roll, pitch, yaw][i]
+            }
+            Signal::AngularVelocity(i) => env.in_task(&s.tool_angular_radps)[i],
+            Signal::Tilt => tilt(&s.world_from_tool),
             Signal::Elapsed => s.time_secs - env.started_secs,
             Signal::Time => s.time_secs,
             Signal::GripperWidth => s.gripper_width_m.unwrap_or(f64::NAN),

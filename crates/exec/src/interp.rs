@@ -10,10 +10,11 @@
 
 use crate::eval::{Env, PredState, Sensed, eval};
 use crate::servo::{Command, Servo};
-use crate::vocab::Plans;
+use crate::vocab::{Plans, TaskPlan};
 use taskgram_language::{Element, NtId, Program, TaskId, TaskKind};
 use taskgram_record::EventKind;
 use taskgram_sim::Sim;
+use taskgram_sim::nalgebra::UnitQuaternion;
 
 /// One event of the realized trace, with the simulated time and tick of its detection.
 #[derive(Debug, Clone, PartialEq)]
@@ -107,7 +108,7 @@ struct Ctx<'a> {
     events: &'a mut Vec<TraceEvent>,
 }
 
-impl Ctx<'_> {
+impl<'a> Ctx<'a> {
     fn emit(&mut self, label: String, kind: EventKind, subject: &str, detail: String) {
         self.events.push(TraceEvent {
             label,
@@ -119,12 +120,25 @@ impl Ctx<'_> {
         });
     }
 
-    fn env(&self, started_secs: f64) -> Env<'_> {
+    /// What a predicate of a composite or a condition reads: world axes.
+    fn env(&self, started_secs: f64) -> Env<'a> {
+        self.env_in(started_secs, None)
+    }
+
+    /// What a servo's goal and invariant read: its task frame's axes (`None`: the world's).
+    fn env_in(&self, started_secs: f64, axes: Option<UnitQuaternion<f64>>) -> Env<'a> {
         Env {
             sensed: self.sensed,
             sim: self.sim,
             started_secs,
+            axes,
         }
+    }
+
+    /// The axes a task's predicates would read in if its servo started now.
+    fn axes_at_start(&self, plan: &TaskPlan) -> Option<UnitQuaternion<f64>> {
+        let strategy = plan.strategy.as_ref()?;
+        Servo::start(strategy, self.sensed, self.sim).axes(self.sensed, self.sim)
     }
 }
 
@@ -182,9 +196,9 @@ impl<'p> Interp<'p> {
     }
 
     /// Commands of every running servo, in branch order, with the task.
-    pub fn commands(&self, sensed: &Sensed) -> Vec<(TaskId, Command)> {
+    pub fn commands(&self, sim: &Sim, sensed: &Sensed) -> Vec<(TaskId, Command)> {
         let mut out = Vec::new();
-        collect_commands(&self.root, sensed, &mut out);
+        collect_commands(&self.root, sim, sensed, &mut out);
         out
     }
 
@@ -205,12 +219,10 @@ fn choose<'p>(program: &'p Program, plans: &Plans, n: NtId, ctx: &Ctx<'_>) -> &'
     for alt in alts {
         match alt.elements.first() {
             Some(Element::Servo(t, _)) => {
-                let inv = &plans.task(*t).invariant;
-                let (ok, _) = eval(
-                    inv,
-                    &ctx.env(ctx.sensed.time_secs),
-                    &mut PredState::new(inv),
-                );
+                let plan = plans.task(*t);
+                let inv = &plan.invariant;
+                let env = ctx.env_in(ctx.sensed.time_secs, ctx.axes_at_start(plan));
+                let (ok, _) = eval(inv, &env, &mut PredState::new(inv));
                 if ok {
                     return &alt.elements;
                 }
@@ -384,8 +396,15 @@ fn start_task<'p>(
         }
         return Status::Running;
     }
+    // The servo is built first: its goal and invariant read in its task frame.
+    let servo = plan
+        .strategy
+        .as_ref()
+        .map(|strategy| Servo::start(strategy, ctx.sensed, ctx.sim));
+    let axes = servo.as_ref().and_then(|s| s.axes(ctx.sensed, ctx.sim));
+    let env = ctx.env_in(now, axes);
     let mut inv = PredState::new(&plan.invariant);
-    let (ok, m) = eval(&plan.invariant, &ctx.env(now), &mut inv);
+    let (ok, m) = eval(&plan.invariant, &env, &mut inv);
     if !ok {
         ctx.emit(
             label(program, "¬I_", t),
@@ -396,7 +415,7 @@ fn start_task<'p>(
         return Status::Failed;
     }
     let mut goal = PredState::new(&plan.goal);
-    let (done, m) = eval(&plan.goal, &ctx.env(now), &mut goal);
+    let (done, m) = eval(&plan.goal, &env, &mut goal);
     if done {
         ctx.emit(
             label(program, "G_", t),
@@ -406,12 +425,12 @@ fn start_task<'p>(
         );
         return Status::Running;
     }
-    let Some(strategy) = &plan.strategy else {
+    let Some(servo) = servo else {
         return Status::Failed;
     };
     proc.stack.push(Frame::Servo(Box::new(RunningServo {
         task: t,
-        servo: Servo::start(strategy, ctx.sensed),
+        servo,
         started_secs: now,
         goal,
         invariant: inv,
@@ -455,7 +474,8 @@ fn monitor<'p>(
     match proc.stack.last_mut() {
         Some(Frame::Servo(s)) => {
             let plan = plans.task(s.task);
-            let (ok, m) = eval(&plan.invariant, &ctx.env(s.started_secs), &mut s.invariant);
+            let env = ctx.env_in(s.started_secs, s.servo.axes(ctx.sensed, ctx.sim));
+            let (ok, m) = eval(&plan.invariant, &env, &mut s.invariant);
             samples.push((format!("I_{}", plan.name), PredicateRole::Invariant, ok, m));
             if !ok {
                 ctx.emit(
@@ -466,7 +486,7 @@ fn monitor<'p>(
                 );
                 return Status::Failed;
             }
-            let (done, m) = eval(&plan.goal, &ctx.env(s.started_secs), &mut s.goal);
+            let (done, m) = eval(&plan.goal, &env, &mut s.goal);
             samples.push((format!("G_{}", plan.name), PredicateRole::Goal, done, m));
             if done {
                 ctx.emit(
@@ -491,15 +511,15 @@ fn monitor<'p>(
     }
 }
 
-fn collect_commands(proc: &Proc<'_>, sensed: &Sensed, out: &mut Vec<(TaskId, Command)>) {
+fn collect_commands(proc: &Proc<'_>, sim: &Sim, sensed: &Sensed, out: &mut Vec<(TaskId, Command)>) {
     if proc.status != Status::Running {
         return;
     }
     match proc.stack.last() {
-        Some(Frame::Servo(s)) => out.push((s.task, s.servo.command(sensed))),
+        Some(Frame::Servo(s)) => out.push((s.task, s.servo.command(sensed, sim))),
         Some(Frame::Par(bs)) => {
             for b in bs {
-                collect_commands(b, sensed, out);
+                collect_commands(b, sim, sensed, out);
             }
         }
         _ => {}

@@ -234,7 +234,7 @@ impl<'s> Run<'s> {
         if let Some(end) = self.decided().or_else(|| self.time_limit()) {
             return Some(end);
         }
-        let commands = self.interp.commands(&self.sensed);
+        let commands = self.interp.commands(&self.sim, &self.sensed);
         let mixed = mixing::mix(&commands, &self.scenario.plans);
         let plans = &self.scenario.plans;
         if let Some(message) = divergence::runaway_command(&commands, &mixed, plans, &self.sim) {

@@ -1,9 +1,20 @@
 //! Servo processes: each running control strategy computes, once per tick,
 //! a command for the axes it owns.
+//!
+//! A Cartesian strategy's laws are constraint equations on the axes of its task frame
+//! ([`TaskFrame`]), whose pose is read every tick (`world`, `start`: fixed; `tool`, an object:
+//! as they are now). On a translation axis `r` is the tool point's coordinate along the axis;
+//! on a rotation axis it is a component, in the frame's axes, of a rotation vector (axis ×
+//! angle): the tool's rotation since the servo started, or from the frame's reference
+//! orientation ([`reference_orientation`]) for an absolute `position`. Forces and torques are
+//! what the tool applies, minus what the sensor reads the environment exert, the torque about
+//! the tool point. The velocities the laws give are turned back into a world-frame twist
+//! about the tool point.
 
 use crate::eval::Sensed;
-use crate::vocab::{AxisLaw, Strategy, TaskFrame};
-use taskgram_sim::nalgebra::{Isometry3, Vector3};
+use crate::vocab::{AxisLaw, Strategy, TaskFrame, reference_orientation};
+use taskgram_sim::Sim;
+use taskgram_sim::nalgebra::{Isometry3, UnitQuaternion, Vector3};
 
 /// A command for this tick: per world axis (x, y, z, rx, ry, rz) a velocity,
 /// or `None` when this servo leaves the axis alone.
@@ -19,19 +30,56 @@ pub struct Command {
 pub struct Servo {
     pub strategy: Strategy,
     world_from_tool_at_start: Isometry3<f64>,
+    /// An object frame's pose when the servo started: the frame of an object that has left
+    /// the world since.
+    world_from_object_at_start: Option<Isometry3<f64>>,
 }
 
 impl Servo {
-    pub fn start(strategy: &Strategy, sensed: &Sensed) -> Servo {
+    pub fn start(strategy: &Strategy, sensed: &Sensed, sim: &Sim) -> Servo {
+        let world_from_object_at_start = match strategy {
+            Strategy::Cartesian {
+                frame: TaskFrame::Object(name),
+                ..
+            } => sim.object_pose(name),
+            _ => None,
+        };
         Servo {
             strategy: strategy.clone(),
             world_from_tool_at_start: sensed.world_from_tool,
+            world_from_object_at_start,
         }
     }
 
-    pub fn command(&self, s: &Sensed) -> Command {
+    /// The pose of the task frame this tick (`world_from_frame`); `None` for the world frame
+    /// (and for strategies without one).
+    pub fn frame_pose(&self, s: &Sensed, sim: &Sim) -> Option<Isometry3<f64>> {
+        let Strategy::Cartesian { frame, .. } = &self.strategy else {
+            return None;
+        };
+        match frame {
+            TaskFrame::World => None,
+            TaskFrame::Tool => Some(s.world_from_tool),
+            TaskFrame::Start => Some(self.world_from_tool_at_start),
+            TaskFrame::Object(name) => sim
+                .object_pose(name)
+                .or(self.world_from_object_at_start)
+                .or(Some(Isometry3::identity())),
+        }
+    }
+
+    /// The rotation of the task frame this tick, in whose axes the task's goal and invariant
+    /// read force, torque and velocity components; `None` for the world's.
+    pub fn axes(&self, s: &Sensed, sim: &Sim) -> Option<UnitQuaternion<f64>> {
+        self.frame_pose(s, sim).map(|p| p.rotation)
+    }
+
+    pub fn command(&self, s: &Sensed, sim: &Sim) -> Command {
         match &self.strategy {
-            Strategy::Cartesian { frame, axes } => self.cartesian(*frame, axes, s),
+            Strategy::Cartesian { frame, axes } => {
+                let frame_pose = self.frame_pose(s, sim);
+                self.cartesian(frame, frame_pose, axes, s)
+            }
             Strategy::Joint {
                 target,
                 speed,
@@ -58,53 +106,55 @@ impl Servo {
         }
     }
 
-    fn cartesian(&self, frame: TaskFrame, axes: &[Option<AxisLaw>; 6], s: &Sensed) -> Command {
-        // Work in the task frame: its rotation is the world's, or the tool's
-        // at the start of the servo (a fixed frame, so laws do not chase a
-        // rotating tool).
-        let rot = match frame {
-            TaskFrame::World => taskgram_sim::nalgebra::UnitQuaternion::identity(),
-            TaskFrame::Tool => self.world_from_tool_at_start.rotation,
-        };
+    fn cartesian(
+        &self,
+        frame: &TaskFrame,
+        frame_pose: Option<Isometry3<f64>>,
+        axes: &[Option<AxisLaw>; 6],
+        s: &Sensed,
+    ) -> Command {
+        // Work in the task frame: its rotation and origin this tick (the world's: identity and
+        // zero, which leave every number as it is).
+        let rot = frame_pose.map_or_else(UnitQuaternion::identity, |p| p.rotation);
+        let origin = frame_pose.map_or_else(Vector3::zeros, |p| p.translation.vector);
         let start = self.world_from_tool_at_start.translation.vector;
-        let pos = rot.inverse() * s.tool_position();
-        let start_task = rot.inverse() * start;
-        // The force the tool applies is minus what the environment exerts.
+        let pos = rot.inverse() * (s.tool_position() - origin);
+        let start_task = rot.inverse() * (start - origin);
+        // The force the tool applies is minus what the environment exerts; the torque is about
+        // the tool point, the point the rotations turn about.
         let applied = rot.inverse() * (-s.force_world_n);
-        let applied_torque = rot.inverse() * (-s.torque_world_nm);
+        let applied_torque = rot.inverse() * (-s.torque_at_tool_world_nm);
+        // The rotation since the start and, for absolute `position` laws, from the frame's
+        // reference orientation, as rotation vectors in the frame's axes.
+        let tool_rotation = s.world_from_tool.rotation;
+        let turned = rot.inverse()
+            * (tool_rotation * self.world_from_tool_at_start.rotation.inverse()).scaled_axis();
+        let absolute_rotation = || {
+            rot.inverse() * (tool_rotation * reference_orientation(&rot).inverse()).scaled_axis()
+        };
         let mut lin = Vector3::zeros();
         let mut ang = Vector3::zeros();
         let mut owned = [false; 6];
         for (i, law) in axes.iter().enumerate() {
             let Some(law) = law else { continue };
             owned[i] = true;
-            let (r, r0, f) = if i < 3 {
-                (pos[i], start_task[i], applied[i])
+            let v = if i < 3 {
+                translation_law(law, pos[i], start_task[i], applied[i])
             } else {
-                (0.0, 0.0, applied_torque[i - 3])
-            };
-            let v = match law {
-                AxisLaw::Hold => 0.0,
-                AxisLaw::Velocity(v) => *v,
-                AxisLaw::Position {
-                    target,
-                    relative,
-                    gain,
-                    max_speed,
-                } => {
-                    let goal = if *relative { r0 + target } else { *target };
-                    (gain * (goal - r)).clamp(-max_speed, *max_speed)
-                }
-                AxisLaw::Force {
-                    set_n,
-                    q,
-                    k,
-                    offset,
-                    max_speed,
-                } => {
-                    let dr = r0 + offset - r;
-                    (q * (k * dr - (f - set_n))).clamp(-max_speed, *max_speed)
-                }
+                let j = i - 3;
+                let absolute = matches!(
+                    law,
+                    AxisLaw::Position {
+                        relative: false,
+                        ..
+                    }
+                );
+                let angle = if absolute {
+                    absolute_rotation()[j]
+                } else {
+                    turned[j]
+                };
+                rotation_law(law, angle, applied_torque[j])
             };
             if i < 3 { lin[i] = v } else { ang[i - 3] = v }
         }
@@ -119,8 +169,8 @@ impl Servo {
                     }
                 }
             }
-            // A tool-frame law mixes world axes: it owns them all.
-            TaskFrame::Tool => {
+            // A law in any other frame mixes world axes: it owns them all.
+            TaskFrame::Tool | TaskFrame::Start | TaskFrame::Object(_) => {
                 for i in 0..3 {
                     twist[i] = Some(lin_w[i]);
                     twist[i + 3] = Some(ang_w[i]);
@@ -130,6 +180,60 @@ impl Servo {
         Command {
             twist,
             ..Command::default()
+        }
+    }
+}
+
+/// A law on a translation axis: `r` the tool point's coordinate, `r0` the start's, `f` the force
+/// the tool applies along the axis. m/s.
+fn translation_law(law: &AxisLaw, r: f64, r0: f64, f: f64) -> f64 {
+    match law {
+        AxisLaw::Hold => 0.0,
+        AxisLaw::Velocity(v) => *v,
+        AxisLaw::Position {
+            target,
+            relative,
+            gain,
+            max_speed,
+        } => {
+            let goal = if *relative { r0 + target } else { *target };
+            (gain * (goal - r)).clamp(-max_speed, *max_speed)
+        }
+        AxisLaw::Force {
+            set,
+            q,
+            k,
+            offset,
+            max_speed,
+        } => {
+            let dr = r0 + offset - r;
+            (q * (k * dr - (f - set))).clamp(-max_speed, *max_speed)
+        }
+    }
+}
+
+/// A law on a rotation axis: `angle` the component of the rotation (since the start, or from
+/// the reference orientation for an absolute `position`), `torque` the torque the tool applies
+/// about the axis at the tool point. rad/s.
+fn rotation_law(law: &AxisLaw, angle: f64, torque: f64) -> f64 {
+    match law {
+        AxisLaw::Hold => 0.0,
+        AxisLaw::Velocity(v) => *v,
+        AxisLaw::Position {
+            target,
+            gain,
+            max_speed,
+            ..
+        } => (gain * (target - angle)).clamp(-max_speed, *max_speed),
+        AxisLaw::Force {
+            set,
+            q,
+            k,
+            offset,
+            max_speed,
+        } => {
+            let dtheta = offset - angle;
+            (q * (k * dtheta - (torque - set))).clamp(-max_speed, *max_speed)
         }
     }
 }

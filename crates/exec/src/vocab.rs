@@ -19,5 +19,5 @@ pub mod table;
 pub use compile::compile;
 pub use ir::{
     AXIS_NAMES, Actuator, AxisLaw, CPred, DEFAULT_MAX_SLIP_M, Expr, Plans, Signal, Strategy,
-    TaskFrame, TaskPlan,
+    TaskFrame, TaskPlan, reference_orientation,
 };

@@ -29,9 +29,11 @@
 //! - [`Wrench`] is what the environment exerts on the tool side of the sensor: pressing down on
 //!   a table reads `+z` in the world frame. It is computed from the contact impulses rapier
 //!   applied, during the last step, to every collider on the links at and beyond
-//!   [`RobotSpec::sensor_link`], divided by the step, plus any [`Sim::apply_tool_force`]. Torques
-//!   are about the sensor origin. The tool's own weight is not in it (an ideally compensated
-//!   sensor).
+//!   [`RobotSpec::sensor_link`], divided by the step, plus any [`Sim::apply_tool_force`]. The
+//!   sensor's torques are about the sensor origin; [`Wrench::torque_at_tool_world_nm`] is the
+//!   torque about the tool point, shifted with the URDF's sensor-to-tool transform
+//!   ([`Sim::sensor_from_tool`]). The tool's own weight is not in it (an ideally compensated
+//!   sensor). [`Wrench`] states these conventions in full.
 //!
 //! # Robot model
 //!

@@ -82,6 +82,9 @@ pub(crate) struct RobotModel {
     pub(crate) link_bodies: Vec<(String, RigidBodyHandle)>,
     pub(crate) tool: LinkFrame,
     pub(crate) sensor: LinkFrame,
+    /// The URDF's transform from the sensor frame to the tool frame, when only fixed joints lie
+    /// between them.
+    pub(crate) sensor_from_tool: Option<Isometry3<f64>>,
     /// Colliders on the tool side of the sensor, in a fixed order.
     pub(crate) tool_colliders: Vec<ColliderHandle>,
     pub(crate) tool_collider_set: HashSet<ColliderHandle>,
@@ -183,6 +186,11 @@ impl RobotModel {
         };
         let tool = frame_of(&rs.tool_link).ok_or_else(|| missing(&rs.tool_link, "tool"))?;
         let sensor = frame_of(&rs.sensor_link).ok_or_else(|| missing(&rs.sensor_link, "sensor"))?;
+        let sensor_from_tool = (clusters.get(&rs.sensor_link) == clusters.get(&rs.tool_link))
+            .then(|| {
+                Some(zero_frames.get(&rs.sensor_link)?.inverse() * zero_frames.get(&rs.tool_link)?)
+            })
+            .flatten();
 
         let mut tool_colliders = Vec::new();
         for (name, link) in link_names.iter().zip(&handles.links) {
@@ -259,6 +267,7 @@ impl RobotModel {
                 .collect(),
             tool,
             sensor,
+            sensor_from_tool,
             tool_collider_set: tool_colliders.iter().copied().collect(),
             tool_colliders,
             robot_bodies,
@@ -344,6 +353,16 @@ impl Sim {
     /// World pose of the F/T sensor frame.
     pub fn sensor_pose(&self) -> Isometry3<f64> {
         self.link_pose(&self.robot.sensor)
+    }
+
+    /// The tool frame in the F/T sensor's frame (`sensor_from_tool`), with which the sensor's
+    /// torque is shifted to the tool point ([`crate::Wrench`]). When only fixed joints lie
+    /// between them (the usual wrist sensor and tool), this is the URDF's constant transform;
+    /// otherwise it is what the joints between them make it now.
+    pub fn sensor_from_tool(&self) -> Isometry3<f64> {
+        self.robot
+            .sensor_from_tool
+            .unwrap_or_else(|| self.sensor_pose().inverse() * self.tool_pose())
     }
 
     /// The tool point's linear velocity and the tool's angular velocity, world frame.

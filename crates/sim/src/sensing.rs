@@ -13,9 +13,22 @@ use crate::spec::SensorSpec;
 
 /// A force/torque reading: what the environment exerts on the tool side of the sensor.
 ///
-/// Pressing the tool down onto a table reads a force of `+z` in the world frame. Torques are
-/// about the sensor frame's origin. Gravity and inertia of the tool are not included: the
-/// reading is that of an ideally gravity-compensated sensor, so it is zero in free space.
+/// Conventions, stated once for the whole project:
+///
+/// - **Sign.** The wrench is what the environment exerts *on the tool*: pressing the tool down
+///   onto a table reads a force of `+z` in the world frame, and a torque with the right-hand
+///   rule about the axis it would turn the tool. (What the tool applies is minus this.)
+/// - **Frames and points.** `force_sensor_n` and `torque_sensor_nm` are the sensor's own reading:
+///   sensor axes, torque about the sensor origin. `force_world_n` and `torque_world_nm` are the
+///   same wrench in world axes (torque still about the sensor origin). `torque_at_tool_world_nm`
+///   is the torque about the tool point `E`, world axes: the reading shifted with the URDF's
+///   sensor-to-tool transform, `τ_E = τ_S − (E − S) × f`, as a controller shifts a real sensor's
+///   reading. A force applied at `E` itself therefore has no torque about `E`, whatever its lever
+///   to the sensor.
+/// - **What is in it.** Gravity and inertia of the tool are not: the reading is that of an ideally
+///   gravity-compensated sensor, so it is zero in free space. The sensor's filter, noise and bias
+///   ([`SensorSpec`]) are applied to the sensor-frame reading, before the shift: they reach the
+///   tool-point torque as they would on a real arm.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Wrench {
     /// Force in the sensor frame, N.
@@ -26,35 +39,27 @@ pub struct Wrench {
     pub force_world_n: Vector3<f64>,
     /// The same torque (about the sensor origin) in world axes, N·m.
     pub torque_world_nm: Vector3<f64>,
+    /// The torque about the tool point `E`, world axes, N·m.
+    pub torque_at_tool_world_nm: Vector3<f64>,
 }
 
 impl Wrench {
-    /// Builds the reading from a world-frame wrench about the sensor origin.
-    pub fn from_world(
-        world_from_sensor: &Isometry3<f64>,
-        force_world_n: Vector3<f64>,
-        torque_world_nm: Vector3<f64>,
-    ) -> Wrench {
-        let to_sensor = world_from_sensor.rotation.inverse();
-        Wrench {
-            force_sensor_n: to_sensor * force_world_n,
-            torque_sensor_nm: to_sensor * torque_world_nm,
-            force_world_n,
-            torque_world_nm,
-        }
-    }
-
-    /// Builds the reading from a sensor-frame wrench.
+    /// Builds the reading from the sensor-frame wrench (torque about the sensor origin);
+    /// `sensor_from_tool` places the tool point `E` in the sensor frame.
     pub fn from_sensor(
         world_from_sensor: &Isometry3<f64>,
+        sensor_from_tool: &Isometry3<f64>,
         force_sensor_n: Vector3<f64>,
         torque_sensor_nm: Vector3<f64>,
     ) -> Wrench {
+        let tool_point_in_sensor = sensor_from_tool.translation.vector;
+        let torque_at_tool_sensor = torque_sensor_nm - tool_point_in_sensor.cross(&force_sensor_n);
         Wrench {
             force_sensor_n,
             torque_sensor_nm,
             force_world_n: world_from_sensor.rotation * force_sensor_n,
             torque_world_nm: world_from_sensor.rotation * torque_sensor_nm,
+            torque_at_tool_world_nm: world_from_sensor.rotation * torque_at_tool_sensor,
         }
     }
 }
@@ -241,6 +246,7 @@ impl Sim {
             .measure(Vector6::new(f_s.x, f_s.y, f_s.z, t_s.x, t_s.y, t_s.z));
         self.sensors.wrench = Wrench::from_sensor(
             &sensor_pose,
+            &self.sensor_from_tool(),
             measured.fixed_rows::<3>(0).into_owned(),
             measured.fixed_rows::<3>(3).into_owned(),
         );

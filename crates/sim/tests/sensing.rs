@@ -40,6 +40,12 @@ fn a_push_on_the_tool_reads_as_force_and_lever_torque_in_both_frames() {
     let rotation = sim.sensor_pose().rotation;
     assert!((rotation * w.force_sensor_n - w.force_world_n).norm() < 1e-9);
     assert!((rotation * w.torque_sensor_nm - w.torque_world_nm).norm() < 1e-9);
+    // About the tool point the same push has no lever: it turns nothing there.
+    assert!(
+        w.torque_at_tool_world_nm.norm() < 1e-6 * w.torque_world_nm.norm(),
+        "{:?}",
+        w.torque_at_tool_world_nm
+    );
     // The probe points down, so the sensor's z axis is the world's -z: a lateral push has no z.
     assert!(w.force_sensor_n.z.abs() < 1e-4, "{:?}", w.force_sensor_n);
     sim.step();
@@ -144,4 +150,38 @@ fn twists_past_the_workspace_stay_bounded_at_the_singularity() {
         "joint speed limit held: {fastest}"
     );
     assert!(reach > 0.8, "the arm stretched out: {reach}");
+}
+
+#[test]
+fn the_tool_point_is_the_urdfs_125_mm_along_the_sensors_z() {
+    let sim = sim_with(SensorSpec::default());
+    let sensor_from_tool = sim.sensor_from_tool();
+    assert!(
+        (sensor_from_tool.translation.vector - Vector3::new(0.0, 0.0, 0.125)).norm() < 1e-12,
+        "{sensor_from_tool}"
+    );
+    assert!(sensor_from_tool.rotation.angle() < 1e-12);
+    // The transform the poses of the links give agrees with the URDF's, to f32 precision.
+    let from_poses = sim.sensor_pose().inverse() * sim.tool_pose();
+    assert!((from_poses.translation.vector - sensor_from_tool.translation.vector).norm() < 1e-6);
+}
+
+#[test]
+fn a_sensor_bias_in_force_reaches_the_tool_point_torque_through_the_lever() {
+    // A real controller shifts the sensor's output, bias included: a 2 N bias along the
+    // sensor's x reads, about the tool point 125 mm out along the sensor's z, as a torque
+    // `-(E - S) × f` of 0.25 N·m about the sensor's -y.
+    let mut sim = sim_with(SensorSpec {
+        bias: [2.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        ..SensorSpec::default()
+    });
+    sim.hold();
+    sim.step();
+    let w = sim.wrench();
+    let at_tool_in_sensor = sim.sensor_pose().rotation.inverse() * w.torque_at_tool_world_nm;
+    assert!(
+        (at_tool_in_sensor - Vector3::new(0.0, -0.25, 0.0)).norm() < 1e-9,
+        "{at_tool_in_sensor:?}"
+    );
+    assert_eq!(w.torque_sensor_nm, Vector3::zeros());
 }

@@ -3,7 +3,6 @@
 //! every unknown, duplicate, surplus, missing or ill-typed argument a
 //! diagnostic with its place. The one "did you mean" hint lives here too.
 
-use super::ir::TaskFrame;
 use super::table::{self, ParamDef, ParamDefault, ParamKind, Range};
 use std::collections::HashMap;
 use taskgram_language::ast::{Arg, Call, Value};
@@ -168,27 +167,36 @@ impl<'c> Binder<'c> {
         };
         match &a.value {
             Value::Number(n, span) => {
-                let positive = range == Range::Positive;
-                if !n.is_finite() || (positive && *n <= 0.0) {
-                    let want = if positive {
-                        "a positive number"
-                    } else {
-                        "a finite number"
-                    };
-                    diags.push(Diagnostic::error(
-                        "E0313",
-                        *span,
-                        format!("`{key}` of {} must be {want}, not {n}", self.what),
-                    ));
+                let (n, span) = (*n, *span);
+                match range {
+                    Range::Finite | Range::Positive | Range::NonNegative => {
+                        let positive = range == Range::Positive;
+                        if !n.is_finite() || (positive && n <= 0.0) {
+                            let want = if positive {
+                                "a positive number"
+                            } else {
+                                "a finite number"
+                            };
+                            diags.push(Diagnostic::error(
+                                "E0313",
+                                span,
+                                format!("`{key}` of {} must be {want}, not {n}", self.what),
+                            ));
+                        }
+                        if range == Range::NonNegative && n < 0.0 {
+                            self.after.push(Diagnostic::error(
+                                "E0313",
+                                self.call.span,
+                                format!("`{key}` of {} must not be negative", self.what),
+                            ));
+                        }
+                    }
+                    Range::Within(_) | Range::PositiveAtMost(_) if !range.contains(n) => {
+                        diags.push(self.out_of_bounds(key, p, range, n, span));
+                    }
+                    Range::Within(_) | Range::PositiveAtMost(_) => {}
                 }
-                if range == Range::NonNegative && *n < 0.0 {
-                    self.after.push(Diagnostic::error(
-                        "E0313",
-                        self.call.span,
-                        format!("`{key}` of {} must not be negative", self.what),
-                    ));
-                }
-                *n
+                n
             }
             v => {
                 diags.push(Diagnostic::error(
@@ -203,6 +211,40 @@ impl<'c> Binder<'c> {
                 0.0
             }
         }
+    }
+
+    /// A number outside a bounded range: an angle or a rate beyond what a rotation can mean,
+    /// most likely written in degrees.
+    fn out_of_bounds(
+        &self,
+        key: &str,
+        p: &ParamDef,
+        range: Range,
+        n: f64,
+        span: Span,
+    ) -> Diagnostic {
+        let unit = p.unit;
+        let (want, bound) = match range {
+            Range::Within(b) => (
+                format!("between −{} and {} {unit}", bounded(b), bounded(b)),
+                b,
+            ),
+            Range::PositiveAtMost(b) => (format!("positive and at most {} {unit}", bounded(b)), b),
+            _ => unreachable!("only bounded ranges are out of bounds"),
+        };
+        let d = Diagnostic::error(
+            "E0313",
+            span,
+            format!("`{key}` of {} must be {want}, not {n}", self.what),
+        );
+        if !n.is_finite() || !unit.starts_with("rad") || n.abs() <= bound {
+            return d;
+        }
+        let per_s = unit.strip_prefix("rad").unwrap_or("");
+        d.with_note(format!(
+            "rotation laws take radians ({unit}): {n}°{per_s} is {:.4} {unit}",
+            n.to_radians()
+        ))
     }
 
     /// A list of numbers, of the table's length when it fixes one (padded or cut to it after
@@ -297,31 +339,43 @@ impl<'c> Binder<'c> {
         }
     }
 
-    /// The `frame` parameter, a row of [`table::FRAMES`].
-    pub(crate) fn frame(&mut self, diags: &mut Vec<Diagnostic>) -> TaskFrame {
-        let p = self.param("frame");
-        let default = match p.default {
-            ParamDefault::Name(n) => table::frame(n).map(|f| f.frame),
-            _ => None,
+    /// The name the `frame` parameter gives, with its place, for the compiler to resolve (a
+    /// row of [`table::FRAMES`] or an object of the world); `None` when absent (the default,
+    /// `world`) or not a name (reported).
+    pub(crate) fn frame(&mut self, diags: &mut Vec<Diagnostic>) -> Option<(&'c str, Span)> {
+        debug_assert_eq!(self.param("frame").kind, ParamKind::Frame);
+        match &self.arg("frame")?.value {
+            Value::Name(n) => Some((n.text.as_str(), n.span)),
+            Value::Str(s, span) => Some((s.as_str(), *span)),
+            v => {
+                diags.push(Diagnostic::error(
+                    "E0317",
+                    v.span(),
+                    format!("`frame` must be {}, not {}", frame_list(), value_kind(v)),
+                ));
+                None
+            }
         }
-        .unwrap_or(TaskFrame::World);
-        let Some(v) = self.arg("frame").map(|a| &a.value) else {
-            return default;
-        };
-        if let Value::Name(n) = v
-            && let Some(f) = table::frame(&n.text)
-        {
-            return f.frame;
-        }
-        let names: Vec<String> = table::FRAMES
-            .iter()
-            .map(|f| format!("`{}`", f.name))
-            .collect();
-        diags.push(Diagnostic::error(
-            "E0317",
-            v.span(),
-            format!("`frame` must be {}", or_list(&names)),
-        ));
-        default
+    }
+}
+
+/// "`world`, `tool`, `start` or the name of an object", for messages.
+pub(crate) fn frame_list() -> String {
+    let names: Vec<String> = table::FRAMES
+        .iter()
+        .map(|f| match f.id {
+            table::FrameId::Object => "the name of an object".to_string(),
+            _ => format!("`{}`", f.name),
+        })
+        .collect();
+    or_list(&names)
+}
+
+/// A bound as a user reads it: `π` for π.
+fn bounded(b: f64) -> String {
+    if b == std::f64::consts::PI {
+        "π".into()
+    } else {
+        b.to_string()
     }
 }

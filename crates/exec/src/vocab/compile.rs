@@ -3,9 +3,11 @@
 //! table ([`super::table`]), arguments bound by [`super::bind`], objects checked
 //! against the world.
 
-use super::bind::{Binder, did_you_mean, or_list};
+use super::bind::{Binder, did_you_mean, frame_list, or_list};
 use super::ir::{AXIS_NAMES, AxisLaw, CPred, Expr, Plans, Strategy, TaskFrame, TaskPlan};
-use super::table::{self, FunctionId, LawDef, LawId, PredicateDef, PredicateId, StrategyId};
+use super::table::{
+    self, FrameId, FunctionId, LawDef, LawId, PredicateDef, PredicateId, StrategyId,
+};
 use std::collections::BTreeSet;
 use taskgram_language::ast::{Call, Name, Pred, Value};
 use taskgram_language::{Diagnostic, Program, Span, TaskKind};
@@ -114,6 +116,28 @@ fn bare_call(name: &Name) -> Call {
     }
 }
 
+/// A `position` law in a frame whose origin is the tool (`tool`, `start`) has no coordinate
+/// but the distance from the start: it is measured from the start, as `offset` is.
+fn measured_in(law: AxisLaw, frame: &TaskFrame) -> AxisLaw {
+    match (law, frame) {
+        (
+            AxisLaw::Position {
+                target,
+                gain,
+                max_speed,
+                ..
+            },
+            TaskFrame::Tool | TaskFrame::Start,
+        ) => AxisLaw::Position {
+            target,
+            relative: true,
+            gain,
+            max_speed,
+        },
+        (law, _) => law,
+    }
+}
+
 impl Compiler<'_> {
     fn err(&mut self, code: &'static str, span: Span, msg: String) {
         self.diags.push(Diagnostic::error(code, span, msg));
@@ -167,9 +191,9 @@ impl Compiler<'_> {
                 let v = a.numbers(if relative { "delta" } else { "target" }, &mut self.diags);
                 let gain = a.number("gain", &mut self.diags);
                 let max_speed = a.number("max_speed", &mut self.diags);
-                let frame = a.frame(&mut self.diags);
-                if frame == TaskFrame::Tool && !relative {
-                    self.err("E0317", call.span, "`move_to` targets are world coordinates; use `move_by` for tool-frame moves".into());
+                let frame = self.frame(&mut a);
+                if frame != TaskFrame::World && !relative {
+                    self.err("E0317", call.span, "`move_to` targets are world coordinates; use `move_by` for moves in another frame".into());
                 }
                 let mut axes: [Option<AxisLaw>; 6] = Default::default();
                 for i in 0..3 {
@@ -184,11 +208,13 @@ impl Compiler<'_> {
                 Strategy::Cartesian { frame, axes }
             }
             StrategyId::Comply => {
-                let frame = a.frame(&mut self.diags);
+                let frame = self.frame(&mut a);
                 let mut axes: [Option<AxisLaw>; 6] = Default::default();
                 for (i, axis) in AXIS_NAMES.iter().enumerate() {
                     if let Some(arg) = a.arg(axis) {
-                        axes[i] = self.axis_law(&arg.value, axis);
+                        axes[i] = self
+                            .axis_law(&arg.value, axis, i >= 3)
+                            .map(|law| measured_in(law, &frame));
                     }
                 }
                 if AXIS_NAMES.iter().all(|axis| a.arg(axis).is_none()) {
@@ -218,9 +244,62 @@ impl Compiler<'_> {
         (self.diags.len() == before).then_some(s)
     }
 
-    fn axis_law(&mut self, v: &Value, axis: &str) -> Option<AxisLaw> {
+    /// The `frame` argument: a frame of the table or an object of the world.
+    fn frame(&mut self, a: &mut Binder<'_>) -> TaskFrame {
+        let Some((name, span)) = a.frame(&mut self.diags) else {
+            return TaskFrame::World;
+        };
+        match table::frame(name).map(|f| f.id) {
+            Some(FrameId::World) => TaskFrame::World,
+            Some(FrameId::Tool) => TaskFrame::Tool,
+            Some(FrameId::Start) => TaskFrame::Start,
+            Some(FrameId::Object) | None if self.objects.contains(name) => {
+                TaskFrame::Object(name.to_string())
+            }
+            Some(FrameId::Object) | None => {
+                let names: Vec<&str> = table::FRAMES
+                    .iter()
+                    .filter(|f| f.id != FrameId::Object)
+                    .map(|f| f.name)
+                    .chain(self.objects.iter().map(String::as_str))
+                    .collect();
+                let d = Diagnostic::error("E0317", span, format!("unknown frame `{name}`"))
+                    .with_label("neither a frame nor an object of the scenario's world")
+                    .with_note(format!("`frame` must be {}", frame_list()));
+                let objects: Vec<&str> = self.objects.iter().map(String::as_str).collect();
+                let d = d.with_note(format!("objects: {}", objects.join(", ")));
+                self.diags.push(did_you_mean(d, name, names));
+                TaskFrame::World
+            }
+        }
+    }
+
+    /// The law of one axis; `rotation` for rx, ry, rz, whose parameters have units (and
+    /// defaults) of their own.
+    fn axis_law(&mut self, v: &Value, axis: &str, rotation: bool) -> Option<AxisLaw> {
         let call = match v {
-            Value::Number(n, _) => return Some(AxisLaw::Velocity(*n)),
+            Value::Number(n, span) => {
+                // A bare number is `velocity(n)`: on a rotation axis it has the same bounds.
+                let def = table::law("velocity").expect("`velocity` is in the table");
+                let params = if rotation { def.rotation } else { def.params };
+                let call = Call {
+                    name: Name {
+                        text: def.name.to_string(),
+                        span: *span,
+                    },
+                    args: vec![taskgram_language::ast::Arg {
+                        key: None,
+                        value: Value::Number(*n, *span),
+                        span: *span,
+                    }],
+                    span: *span,
+                };
+                let what = format!("the `{axis}` law");
+                let mut a = Binder::new(&call, &what, params, &mut self.diags);
+                let v = a.number("v", &mut self.diags);
+                a.finish(&mut self.diags);
+                return Some(AxisLaw::Velocity(v));
+            }
             Value::Call(c) => c.clone(),
             Value::Name(n) if table::law(&n.text).is_some_and(|d| d.bare) => bare_call(n),
             other => {
@@ -242,12 +321,13 @@ impl Compiler<'_> {
             ));
             return None;
         };
-        Some(self.law(&call, def, axis))
+        Some(self.law(&call, def, axis, rotation))
     }
 
-    fn law(&mut self, call: &Call, def: &'static LawDef, axis: &str) -> AxisLaw {
+    fn law(&mut self, call: &Call, def: &'static LawDef, axis: &str, rotation: bool) -> AxisLaw {
         let what = format!("the `{axis}` law");
-        let mut a = Binder::new(call, &what, def.params, &mut self.diags);
+        let params = if rotation { def.rotation } else { def.params };
+        let mut a = Binder::new(call, &what, params, &mut self.diags);
         let law = match def.id {
             LawId::Hold => AxisLaw::Hold,
             LawId::Velocity => AxisLaw::Velocity(a.number("v", &mut self.diags)),
@@ -258,12 +338,24 @@ impl Compiler<'_> {
                 max_speed: a.number("max_speed", &mut self.diags),
             },
             LawId::Force => AxisLaw::Force {
-                set_n: a.number("set", &mut self.diags),
+                set: a.number("set", &mut self.diags),
                 q: a.number("q", &mut self.diags),
                 k: a.number("k", &mut self.diags),
                 offset: a.number("offset", &mut self.diags),
                 max_speed: a.number("max_speed", &mut self.diags),
             },
+            // `f − set = K·Δr − B·v` is `v = (1/B)(K·Δr − (f − set))`.
+            LawId::Impedance => {
+                let k = a.number("stiffness", &mut self.diags);
+                let damping = a.number("damping", &mut self.diags);
+                AxisLaw::Force {
+                    set: a.number("set", &mut self.diags),
+                    q: 1.0 / damping,
+                    k,
+                    offset: a.number("offset", &mut self.diags),
+                    max_speed: a.number("max_speed", &mut self.diags),
+                }
+            }
         };
         a.finish(&mut self.diags);
         law
@@ -485,18 +577,51 @@ impl Compiler<'_> {
         }
     }
 
+    /// `at(target, rpy, tol, angle_tol)`: a position, an orientation or both, and no
+    /// tolerance for a part not given.
+    fn at(&mut self, a: &mut Binder<'_>, c: &Call) -> CPred {
+        let part = |a: &mut Binder<'_>, key: &str, diags: &mut Vec<Diagnostic>| {
+            a.arg(key).is_some().then(|| {
+                let v = a.numbers(key, diags);
+                [v[0], v[1], v[2]]
+            })
+        };
+        let target = part(a, "target", &mut self.diags);
+        let rpy = part(a, "rpy", &mut self.diags);
+        if target.is_none() && rpy.is_none() {
+            self.diags.push(
+                Diagnostic::error("E0315", c.span, "`at` needs `target`, `rpy` or both")
+                    .with_note("e.g. `at(target = [0.5, 0.1, 0.05])`, `at(rpy = [3.1416, 0, 0], angle_tol = 0.005)`"),
+            );
+        }
+        for (tol, of) in [("tol", "target"), ("angle_tol", "rpy")] {
+            if let Some(arg) = a.arg(tol)
+                && a.arg(of).is_none()
+            {
+                self.diags.push(
+                    Diagnostic::error(
+                        "E0318",
+                        arg.span,
+                        format!("`{tol}` of `at` without `{of}`: there is nothing for it to bound"),
+                    )
+                    .with_note(format!("give `{of}` too, or leave `{tol}` out")),
+                );
+            }
+        }
+        CPred::At {
+            target,
+            tol_m: a.number("tol", &mut self.diags),
+            rpy,
+            angle_tol_rad: a.number("angle_tol", &mut self.diags),
+        }
+    }
+
     /// A predicate of the table, called by its name or an alias.
     fn predicate(&mut self, c: &Call, def: &'static PredicateDef) -> CPred {
         let what = format!("`{}`", c.name.text);
         let mut a = Binder::new(c, &what, def.params, &mut self.diags);
         let p = match def.id {
-            PredicateId::At => {
-                let t = a.numbers("target", &mut self.diags);
-                CPred::At {
-                    target: [t[0], t[1], t[2]],
-                    tol_m: a.number("tol", &mut self.diags),
-                }
-            }
+            PredicateId::At => self.at(&mut a, c),
             PredicateId::Contact => CPred::Contact {
                 object: self.object_arg(&mut a, "object").filter(|o| o != "any"),
             },

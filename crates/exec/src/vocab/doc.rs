@@ -14,8 +14,8 @@
 //! differs from its regenerated self.
 
 use super::table::{
-    FRAMES, FUNCTIONS, LAWS, PREDICATES, ParamDef, ParamDefault, ParamKind, Range, SIGNALS,
-    STRATEGIES,
+    FRAMES, FUNCTIONS, FrameId, LAWS, PREDICATES, ParamDef, ParamDefault, ParamKind, Range,
+    SIGNALS, STRATEGIES,
 };
 use std::fmt::Write;
 
@@ -71,12 +71,43 @@ pub fn table(name: &str) -> Option<String> {
             }
         }
         "laws" => {
-            out.push_str("| law | constraint |\n|---|---|\n");
+            out.push_str("| law | on x y z | on rx ry rz | constraint |\n|---|---|---|---|\n");
             for d in LAWS {
-                row(&mut out, &[&code(&signature(d.name, d.params)), d.doc]);
+                row(
+                    &mut out,
+                    &[
+                        &code(d.name),
+                        &code(&signature(d.name, d.params)),
+                        &code(&signature(d.name, d.rotation)),
+                        d.doc,
+                    ],
+                );
             }
         }
-        "law parameters" => params_table(&mut out, "law", LAWS.iter().map(|d| (d.name, d.params))),
+        "law parameters" => {
+            let _ = writeln!(
+                out,
+                "| law | axes | parameter | takes | default | unit | meaning |\n|---|---|---|---|---|---|---|"
+            );
+            for d in LAWS {
+                for (axes, params) in [("x y z", d.params), ("rx ry rz", d.rotation)] {
+                    for p in params {
+                        row(
+                            &mut out,
+                            &[
+                                &code(d.name),
+                                axes,
+                                &code(p.name),
+                                &takes(p.kind),
+                                &default(p.default),
+                                p.unit,
+                                p.doc,
+                            ],
+                        );
+                    }
+                }
+            }
+        }
         "predicates" => {
             out.push_str("| predicate | true when | margin |\n|---|---|---|\n");
             for d in PREDICATES {
@@ -211,11 +242,19 @@ fn takes(kind: ParamKind) -> String {
         ParamKind::Number(Range::Finite) => "a number".into(),
         ParamKind::Number(Range::Positive) => "a number > 0".into(),
         ParamKind::Number(Range::NonNegative) => "a number ≥ 0".into(),
+        ParamKind::Number(Range::Within(b)) => format!("a number in [−{0}, {0}]", bound(b)),
+        ParamKind::Number(Range::PositiveAtMost(b)) => format!("a number in (0, {}]", bound(b)),
         ParamKind::Numbers(Some(n)) => format!("{n} numbers"),
         ParamKind::Numbers(None) => "a list of numbers".into(),
         ParamKind::Object => "an object".into(),
         ParamKind::Frame => {
-            let names: Vec<String> = FRAMES.iter().map(|f| code(f.name)).collect();
+            let names: Vec<String> = FRAMES
+                .iter()
+                .map(|f| match f.id {
+                    FrameId::Object => "an object's name".to_string(),
+                    _ => code(f.name),
+                })
+                .collect();
             super::bind::or_list(&names)
         }
         ParamKind::Law => "an axis law".into(),
@@ -234,24 +273,36 @@ fn params_table<'a>(
     );
     for (name, params) in rows {
         for p in params {
-            let default = match p.default {
-                ParamDefault::Required => "required".to_string(),
-                ParamDefault::Absent => "none".to_string(),
-                ParamDefault::Number(x) => number(x),
-                ParamDefault::Name(n) => code(n),
-            };
             row(
                 out,
                 &[
                     &code(name),
                     &code(p.name),
                     &takes(p.kind),
-                    &default,
+                    &default(p.default),
                     p.unit,
                     p.doc,
                 ],
             );
         }
+    }
+}
+
+fn default(d: ParamDefault) -> String {
+    match d {
+        ParamDefault::Required => "required".to_string(),
+        ParamDefault::Absent => "none".to_string(),
+        ParamDefault::Number(x) => number(x),
+        ParamDefault::Name(n) => code(n),
+    }
+}
+
+/// A range's bound as users read it: `π` for π.
+fn bound(b: f64) -> String {
+    if b == std::f64::consts::PI {
+        "π".into()
+    } else {
+        number(b)
     }
 }
 

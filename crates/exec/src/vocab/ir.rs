@@ -5,16 +5,27 @@
 use std::collections::BTreeSet;
 use taskgram_language::lexer::CmpOp;
 use taskgram_language::{CondRef, TaskId};
+use taskgram_sim::nalgebra::{UnitQuaternion, Vector3};
 
-/// The frame in which a Cartesian strategy's axes are expressed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// The frame in which a Cartesian strategy's axes are expressed, and in which its task's goal
+/// and invariant read the signals that follow the frame (forces, torques, velocities).
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub enum TaskFrame {
+    /// The world's axes, origin at the world's.
     World,
-    /// Axes of the tool frame, at the tool point.
+    /// The tool frame as it is now, every tick: its axes turn with the tool, its origin is the
+    /// tool point.
     Tool,
+    /// The tool frame frozen when the servo started (axes and origin).
+    Start,
+    /// A world object's frame (its centre and axes), read every tick from the simulation: it
+    /// follows an object that moves, a held one included. An object that leaves the world (a
+    /// `remove` fault) keeps the pose it had when the servo started.
+    Object(String),
 }
 
-/// One constraint equation on one task-frame axis.
+/// One constraint equation on one task-frame axis. On a rotation axis (rx, ry, rz) the same
+/// laws take radians, rad/s and N·m where a translation takes metres, m/s and N.
 #[derive(Debug, Clone, PartialEq)]
 pub enum AxisLaw {
     /// Keep the axis where it was when the servo started.
@@ -22,23 +33,35 @@ pub enum AxisLaw {
     /// A constant velocity (m/s or rad/s).
     Velocity(f64),
     /// Position control `u = PC(Δr)`: `v = gain·(target − r)`, at most `max_speed`.
-    /// `target` is absolute (world coordinate) unless `relative`.
+    /// `target` is a coordinate of the frame unless `relative` (then it is measured from the
+    /// start). On a rotation axis `r` is a component of a rotation vector (axis × angle) in the
+    /// frame's axes: the rotation since the start when `relative`, else the rotation from the
+    /// frame's reference orientation (see [`reference_orientation`]).
     Position {
         target: f64,
         relative: bool,
         gain: f64,
         max_speed: f64,
     },
-    /// Force compliance `u = q(kΔr − (f − f_d))`: `f` is the force the tool
-    /// applies along the axis, `f_d` the set-point, `Δr` the offset from the
-    /// start position plus `offset`.
+    /// Force compliance `u = q(kΔr − (f − f_d))`: `f` is the force (torque about the tool
+    /// point, on a rotation axis) the tool applies along the axis, `f_d = set` the set-point,
+    /// `Δr` the offset from the start position (rotation) plus `offset`.
     Force {
-        set_n: f64,
+        set: f64,
         q: f64,
         k: f64,
         offset: f64,
         max_speed: f64,
     },
+}
+
+/// The orientation from which an absolute rotation `position(θ)` is measured in a frame that
+/// does not start at the tool (`world`, an object): the frame's axes turned a half-turn about
+/// its x, so that the tool's z points along the frame's −z, into a surface lying in the frame's
+/// xy plane. `rx = position(0), ry = position(0)` then holds the tool perpendicular to that
+/// surface (in the world frame: pointing straight down, `tilt` 0).
+pub fn reference_orientation(world_from_frame: &UnitQuaternion<f64>) -> UnitQuaternion<f64> {
+    world_from_frame * UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -79,7 +102,7 @@ pub const AXIS_NAMES: [&str; 6] = ["x", "y", "z", "rx", "ry", "rz"];
 
 impl Strategy {
     /// What the strategy commands. Cartesian axes of different frames are
-    /// not independent, so a tool-frame axis claims every axis.
+    /// not independent, so an axis of any frame but the world's claims every axis.
     pub fn actuators(&self) -> BTreeSet<Actuator> {
         match self {
             Strategy::Cartesian { frame, axes } => {
@@ -90,7 +113,9 @@ impl Strategy {
                             TaskFrame::World => {
                                 s.insert(Actuator::Axis(i as u8));
                             }
-                            TaskFrame::Tool => s.extend((0..6).map(Actuator::Axis)),
+                            TaskFrame::Tool | TaskFrame::Start | TaskFrame::Object(_) => {
+                                s.extend((0..6).map(Actuator::Axis));
+                            }
                         }
                     }
                 }
@@ -118,21 +143,33 @@ pub enum Expr {
     ContactForce(String),
 }
 
+/// A scalar read every tick. The components of forces, torques and velocities follow the frame
+/// of the task whose goal or invariant reads them (the world's for conditions and composites);
+/// positions, orientations and norms do not.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Signal {
-    /// Force the environment exerts on the tool, world frame, component 0..3.
+    /// Force the environment exerts on the tool, component 0..3 in the task frame.
     Force(usize),
+    /// Torque the environment exerts on the tool about the tool point, in the task frame.
     Torque(usize),
     ForceNorm,
+    /// The torque's magnitude, about the tool point.
     TorqueNorm,
-    /// The same in the sensor frame.
+    /// Force in the sensor frame.
     SensorForce(usize),
+    /// Torque about the sensor origin, in the sensor frame.
     SensorTorque(usize),
     /// Tool position, world frame.
     Position(usize),
-    /// Tool velocity, world frame.
+    /// Tool velocity, in the task frame.
     Velocity(usize),
     Speed,
+    /// Tool orientation: roll, pitch, yaw (0..3), world frame, the URDF's fixed-axis convention.
+    Orientation(usize),
+    /// Tool angular velocity, in the task frame.
+    AngularVelocity(usize),
+    /// Angle between the tool's z axis and the world's −z.
+    Tilt,
     /// Seconds since the task's servo started.
     Elapsed,
     /// Simulated time, seconds.
@@ -161,10 +198,13 @@ pub enum CPred {
         dwell_secs: f64,
         slot: usize,
     },
-    /// Tool within `tol_m` of `target` (world frame).
+    /// Tool point within `tol_m` of `target` and tool orientation within `angle_tol_rad` of the
+    /// roll-pitch-yaw `rpy` (world frame); at least one of the two is given.
     At {
-        target: [f64; 3],
+        target: Option<[f64; 3]>,
         tol_m: f64,
+        rpy: Option<[f64; 3]>,
+        angle_tol_rad: f64,
     },
     /// Any contact of the tool (with `object`, or with anything).
     Contact {

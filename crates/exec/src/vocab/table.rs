@@ -11,7 +11,8 @@
 //! the id the compiler handles or the value it compiles to); a new property of
 //! every row is a new field.
 
-use super::ir::{DEFAULT_MAX_SLIP_M, Signal, TaskFrame};
+use super::ir::{DEFAULT_MAX_SLIP_M, Signal};
+use std::f64::consts::PI;
 
 /// What a parameter takes.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -31,13 +32,32 @@ pub enum ParamKind {
 }
 
 /// The numbers a [`ParamKind::Number`] accepts; every one must be finite.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Range {
     Finite,
     /// Greater than zero.
     Positive,
     /// Zero or more.
     NonNegative,
+    /// At most this far from zero, either way: an angle in radians (a number in degrees is
+    /// outside it) or an angular velocity.
+    Within(f64),
+    /// Greater than zero and at most this: a speed limit in rad/s.
+    PositiveAtMost(f64),
+}
+
+impl Range {
+    /// Whether `x` is in the range.
+    pub fn contains(self, x: f64) -> bool {
+        x.is_finite()
+            && match self {
+                Range::Finite => true,
+                Range::Positive => x > 0.0,
+                Range::NonNegative => x >= 0.0,
+                Range::Within(b) => x.abs() <= b,
+                Range::PositiveAtMost(b) => x > 0.0 && x <= b,
+            }
+    }
 }
 
 /// What an absent parameter means.
@@ -137,6 +157,7 @@ pub struct StrategyDef {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum LawId {
     Force,
+    Impedance,
     Velocity,
     Position,
     Offset,
@@ -148,17 +169,32 @@ pub enum LawId {
 pub struct LawDef {
     pub name: &'static str,
     pub id: LawId,
+    /// Its parameters on a translation axis (x, y, z): metres, m/s, N.
     pub params: &'static [ParamDef],
+    /// The same parameters, in the same order, on a rotation axis (rx, ry, rz): radians,
+    /// rad/s, N·m, with defaults of their own.
+    pub rotation: &'static [ParamDef],
     /// Whether it may be written as a bare name (`z = hold`).
     pub bare: bool,
     pub doc: &'static str,
 }
 
+/// Which frame a row is, for the compiler.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FrameId {
+    World,
+    Tool,
+    Start,
+    /// Any object of the world, by its name: the row is not looked up by its own name.
+    Object,
+}
+
 /// A task frame: the axes a Cartesian strategy's laws are expressed in.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FrameDef {
+    /// What the user writes (`OBJ` for the object row: an object's name).
     pub name: &'static str,
-    pub frame: TaskFrame,
+    pub id: FrameId,
     pub doc: &'static str,
 }
 
@@ -364,7 +400,61 @@ pub static STRATEGIES: &[StrategyDef] = &[
 const LAW_MAX_SPEED: ParamDef =
     ParamDef::number("max_speed", Range::Positive, 0.1, "m/s", "speed limit");
 
-/// In this order in messages: "use force(...), velocity(...), … or hold".
+/// The fastest a rotation law may turn the tool, rad/s: half a turn a second, as fast as the
+/// bundled arm's wrist joints go. A larger number in a rotation law is most likely in degrees
+/// per second.
+pub const MAX_ROTATION_SPEED_RADPS: f64 = PI;
+/// The largest angle a rotation law takes, rad: a rotation vector's angle is at most half a
+/// turn. A larger number is most likely in degrees.
+pub const MAX_ROTATION_RAD: f64 = PI;
+
+/// The default admittance gain of a force law on a translation axis, (m/s)/N.
+pub const FORCE_Q: f64 = 2e-4;
+/// The default admittance gain of a torque law (a force law on a rotation axis), (rad/s)/(N·m).
+/// A 3° misalignment of a peg pressed with 10 N at a 15 mm lever meets 0.15 N·m; this turns
+/// the tool at 15 mrad/s for it. It is stable against rotational contact stiffness up to about
+/// 2000 N·m/rad at a 1 ms step.
+pub const TORQUE_Q: f64 = 0.1;
+
+const ROT_GAIN: ParamDef = ParamDef::number(
+    "gain",
+    Range::Positive,
+    2.0,
+    "1/s",
+    "position gain: the commanded rate per radian of error",
+);
+const ROT_MAX_SPEED: ParamDef = ParamDef::number(
+    "max_speed",
+    Range::PositiveAtMost(MAX_ROTATION_SPEED_RADPS),
+    0.5,
+    "rad/s",
+    "rate limit",
+);
+const FORCE_MAX_SPEED: ParamDef =
+    ParamDef::number("max_speed", Range::Positive, 0.05, "m/s", "speed limit");
+const TORQUE_MAX_SPEED: ParamDef = ParamDef::number(
+    "max_speed",
+    Range::PositiveAtMost(MAX_ROTATION_SPEED_RADPS),
+    0.3,
+    "rad/s",
+    "rate limit",
+);
+const FORCE_OFFSET: ParamDef = ParamDef::number(
+    "offset",
+    Range::Finite,
+    0.0,
+    "m",
+    "where the stiffness pulls, from the start position",
+);
+const TORQUE_OFFSET: ParamDef = ParamDef::number(
+    "offset",
+    Range::Within(MAX_ROTATION_RAD),
+    0.0,
+    "rad",
+    "where the stiffness pulls, from the start orientation",
+);
+
+/// In this order in messages: "use force(...), impedance(...), velocity(...), … or hold".
 pub static LAWS: &[LawDef] = &[
     LawDef {
         name: "force",
@@ -379,7 +469,7 @@ pub static LAWS: &[LawDef] = &[
             ParamDef::number(
                 "q",
                 Range::Positive,
-                2e-4,
+                FORCE_Q,
                 "(m/s)/N",
                 "admittance gain; above about 5e-4 a stiff contact oscillates at a 1 ms step",
             ),
@@ -390,17 +480,89 @@ pub static LAWS: &[LawDef] = &[
                 "N/m",
                 "stiffness toward the start position plus `offset`",
             ),
-            ParamDef::number(
-                "offset",
-                Range::Finite,
-                0.0,
-                "m",
-                "where the stiffness pulls, from the start position",
+            FORCE_OFFSET,
+            FORCE_MAX_SPEED,
+        ],
+        rotation: &[
+            ParamDef::required(
+                "set",
+                ParamKind::Number(Range::Finite),
+                "N·m",
+                "the set-point `τ_d`: the torque the tool applies about the axis, at the tool point (`rz = force(0.5)` turns the tool about z until it meets 0.5 N·m)",
             ),
-            ParamDef::number("max_speed", Range::Positive, 0.05, "m/s", "speed limit"),
+            ParamDef::number(
+                "q",
+                Range::Positive,
+                TORQUE_Q,
+                "(rad/s)/(N·m)",
+                "admittance gain",
+            ),
+            ParamDef::number(
+                "k",
+                Range::NonNegative,
+                0.0,
+                "N·m/rad",
+                "rotational stiffness toward the start orientation plus `offset`",
+            ),
+            TORQUE_OFFSET,
+            TORQUE_MAX_SPEED,
         ],
         bare: false,
-        doc: "force compliance `u = q(kΔr − (f − set))`: `f` is the force the tool applies along the axis, `Δr` the offset from the start position plus `offset`",
+        doc: "force compliance `u = q(kΔr − (f − set))`: `f` is the force the tool applies along the axis, `Δr` the offset from the start position plus `offset`; on a rotation axis the torque law `ω = q(kΔθ − (τ − set))`, `τ` the torque the tool applies about the tool point, `Δθ` the rotation from the start orientation plus `offset`. In free space (`f = 0`, `k = 0`) it moves at `q·|set|`",
+    },
+    LawDef {
+        name: "impedance",
+        id: LawId::Impedance,
+        params: &[
+            ParamDef::required(
+                "stiffness",
+                ParamKind::Number(Range::NonNegative),
+                "N/m",
+                "the spring `K` toward the start position plus `offset` (0: a pure damper)",
+            ),
+            ParamDef::number(
+                "damping",
+                Range::Positive,
+                1.0 / FORCE_Q,
+                "N·s/m",
+                "the damper `B`: `force`'s `q` is `1/B`",
+            ),
+            ParamDef::number(
+                "set",
+                Range::Finite,
+                0.0,
+                "N",
+                "the force the tool applies at rest where the spring is relaxed",
+            ),
+            FORCE_OFFSET,
+            FORCE_MAX_SPEED,
+        ],
+        rotation: &[
+            ParamDef::required(
+                "stiffness",
+                ParamKind::Number(Range::NonNegative),
+                "N·m/rad",
+                "the rotational spring toward the start orientation plus `offset`",
+            ),
+            ParamDef::number(
+                "damping",
+                Range::Positive,
+                1.0 / TORQUE_Q,
+                "N·m·s/rad",
+                "the rotational damper: `force`'s `q` is `1/damping`",
+            ),
+            ParamDef::number(
+                "set",
+                Range::Finite,
+                0.0,
+                "N·m",
+                "the torque the tool applies at rest where the spring is relaxed",
+            ),
+            TORQUE_OFFSET,
+            TORQUE_MAX_SPEED,
+        ],
+        bare: false,
+        doc: "the same law said as a spring and a damper: `f − set = K·Δr − B·v`, i.e. `force(set, q = 1/B, k = K)`",
     },
     LawDef {
         name: "velocity",
@@ -410,6 +572,12 @@ pub static LAWS: &[LawDef] = &[
             ParamKind::Number(Range::Finite),
             "m/s",
             "the velocity",
+        )],
+        rotation: &[ParamDef::required(
+            "v",
+            ParamKind::Number(Range::Within(MAX_ROTATION_SPEED_RADPS)),
+            "rad/s",
+            "the angular velocity",
         )],
         bare: false,
         doc: "a constant velocity; a bare number (`x = 0.02`) is the same",
@@ -422,13 +590,23 @@ pub static LAWS: &[LawDef] = &[
                 "target",
                 ParamKind::Number(Range::Finite),
                 "m",
-                "the coordinate to reach",
+                "the coordinate to reach, in the frame",
             ),
             GAIN,
             LAW_MAX_SPEED,
         ],
+        rotation: &[
+            ParamDef::required(
+                "target",
+                ParamKind::Number(Range::Within(MAX_ROTATION_RAD)),
+                "rad",
+                "the component about this axis of the rotation from the frame's reference orientation",
+            ),
+            ROT_GAIN,
+            ROT_MAX_SPEED,
+        ],
         bare: false,
-        doc: "position control `v = gain·(target − r)` to an absolute coordinate",
+        doc: "position control `v = gain·(target − r)` to a coordinate of the frame; in `tool` and `start`, whose origin is the tool, measured from the start as `offset`. On a rotation axis `r` is the rotation from the frame's reference orientation (the frame's axes turned a half-turn about x: the tool pointing along the frame's −z) as a rotation vector in the frame's axes",
     },
     LawDef {
         name: "offset",
@@ -443,13 +621,24 @@ pub static LAWS: &[LawDef] = &[
             GAIN,
             LAW_MAX_SPEED,
         ],
+        rotation: &[
+            ParamDef::required(
+                "target",
+                ParamKind::Number(Range::Within(MAX_ROTATION_RAD)),
+                "rad",
+                "how far to turn from the start orientation",
+            ),
+            ROT_GAIN,
+            ROT_MAX_SPEED,
+        ],
         bare: false,
-        doc: "position control to the start position plus `target`",
+        doc: "position control to the start position plus `target`; on a rotation axis, to the start orientation turned by `target` about the axis (the rotation since the start, as a rotation vector in the frame's axes, servoed to `target`)",
     },
     LawDef {
         name: "hold",
         id: LawId::Hold,
         params: &[],
+        rotation: &[],
         bare: true,
         doc: "keep the axis still (`hold` or `hold()`)",
     },
@@ -458,13 +647,23 @@ pub static LAWS: &[LawDef] = &[
 pub static FRAMES: &[FrameDef] = &[
     FrameDef {
         name: "world",
-        frame: TaskFrame::World,
-        doc: "the world's axes",
+        id: FrameId::World,
+        doc: "the world's axes and origin",
     },
     FrameDef {
         name: "tool",
-        frame: TaskFrame::Tool,
-        doc: "the tool frame's axes as they were when the servo started, at the tool point",
+        id: FrameId::Tool,
+        doc: "the tool frame as it is now, every tick: its axes turn with the tool, its origin is the tool point",
+    },
+    FrameDef {
+        name: "start",
+        id: FrameId::Start,
+        doc: "the tool frame frozen when the servo started",
+    },
+    FrameDef {
+        name: "OBJ",
+        id: FrameId::Object,
+        doc: "the frame of the world object named `OBJ` (its centre and axes), read every tick, so it follows an object that moves (a held one too); one removed by a fault keeps the pose it had when the servo started",
     },
 ];
 
@@ -475,18 +674,33 @@ pub static PREDICATES: &[PredicateDef] = &[
         id: PredicateId::At,
         aliases: &[],
         params: &[
-            ParamDef::required(
-                "target",
-                ParamKind::Numbers(Some(3)),
-                "m",
-                "the point, `[x, y, z]` in the world frame",
+            ParamDef {
+                name: "target",
+                kind: ParamKind::Numbers(Some(3)),
+                default: ParamDefault::Absent,
+                unit: "m",
+                doc: "the point, `[x, y, z]` in the world frame",
+            },
+            ParamDef {
+                name: "rpy",
+                kind: ParamKind::Numbers(Some(3)),
+                default: ParamDefault::Absent,
+                unit: "rad",
+                doc: "the tool's orientation, `[roll, pitch, yaw]` in the world frame (as the signals `roll pitch yaw`)",
+            },
+            ParamDef::number("tol", Range::Positive, 0.005, "m", "how close to `target`"),
+            ParamDef::number(
+                "angle_tol",
+                Range::Positive,
+                0.01,
+                "rad",
+                "how close to `rpy`: the angle of the rotation between the two orientations",
             ),
-            ParamDef::number("tol", Range::Positive, 0.005, "m", "how close"),
         ],
         bare: false,
         infix: false,
-        doc: "the tool is within `tol` of `target`",
-        margin: "tol − distance",
+        doc: "the tool point is within `tol` of `target` and the tool's orientation within `angle_tol` of `rpy`; give either or both",
+        margin: "the smaller of tol − distance (m) and angle_tol − angle (rad), of those given",
     },
     PredicateDef {
         name: "against",
@@ -610,7 +824,7 @@ pub static SIGNALS: &[SignalDef] = &[
         name: "tx",
         signal: Signal::Torque(0),
         unit: "N·m",
-        doc: "torque the environment exerts on the tool about world x",
+        doc: "torque the environment exerts on the tool about the tool point, about world x",
     },
     SignalDef {
         name: "ty",
@@ -634,7 +848,7 @@ pub static SIGNALS: &[SignalDef] = &[
         name: "t",
         signal: Signal::TorqueNorm,
         unit: "N·m",
-        doc: "the magnitude of the torque",
+        doc: "the magnitude of the torque about the tool point",
     },
     SignalDef {
         name: "fx_sensor",
@@ -658,19 +872,19 @@ pub static SIGNALS: &[SignalDef] = &[
         name: "tx_sensor",
         signal: Signal::SensorTorque(0),
         unit: "N·m",
-        doc: "`tx` in the F/T sensor's frame",
+        doc: "torque about the sensor's origin, along the F/T sensor's x",
     },
     SignalDef {
         name: "ty_sensor",
         signal: Signal::SensorTorque(1),
         unit: "N·m",
-        doc: "`ty` in the F/T sensor's frame",
+        doc: "the same along the sensor's y",
     },
     SignalDef {
         name: "tz_sensor",
         signal: Signal::SensorTorque(2),
         unit: "N·m",
-        doc: "`tz` in the F/T sensor's frame",
+        doc: "the same along the sensor's z",
     },
     SignalDef {
         name: "x",
@@ -714,6 +928,49 @@ pub static SIGNALS: &[SignalDef] = &[
         unit: "m/s",
         doc: "the magnitude of the velocity",
     },
+    // Orientation (issue 14).
+    SignalDef {
+        name: "roll",
+        signal: Signal::Orientation(0),
+        unit: "rad",
+        doc: "the tool's orientation, world frame, in the URDF's fixed-axis convention `R = Rz(yaw)·Ry(pitch)·Rx(roll)`: the turn about world x",
+    },
+    SignalDef {
+        name: "pitch",
+        signal: Signal::Orientation(1),
+        unit: "rad",
+        doc: "the same: the turn about world y, in [−π/2, π/2]",
+    },
+    SignalDef {
+        name: "yaw",
+        signal: Signal::Orientation(2),
+        unit: "rad",
+        doc: "the same: the turn about world z",
+    },
+    SignalDef {
+        name: "wx",
+        signal: Signal::AngularVelocity(0),
+        unit: "rad/s",
+        doc: "the tool's angular velocity about world x",
+    },
+    SignalDef {
+        name: "wy",
+        signal: Signal::AngularVelocity(1),
+        unit: "rad/s",
+        doc: "the same about world y",
+    },
+    SignalDef {
+        name: "wz",
+        signal: Signal::AngularVelocity(2),
+        unit: "rad/s",
+        doc: "the same about world z",
+    },
+    SignalDef {
+        name: "tilt",
+        signal: Signal::Tilt,
+        unit: "rad",
+        doc: "the angle between the tool's z axis and the world's −z (0: pointing straight down)",
+    },
     SignalDef {
         name: "elapsed",
         signal: Signal::Elapsed,
@@ -742,8 +999,11 @@ pub fn law(name: &str) -> Option<&'static LawDef> {
     LAWS.iter().find(|d| d.name == name)
 }
 
+/// A frame by its name (`world`, `tool`, `start`); an object's name is not a row's.
 pub fn frame(name: &str) -> Option<&'static FrameDef> {
-    FRAMES.iter().find(|d| d.name == name)
+    FRAMES
+        .iter()
+        .find(|d| d.id != FrameId::Object && d.name == name)
 }
 
 /// By its name or an alias.
@@ -772,7 +1032,7 @@ mod tests {
             .flat_map(|d| d.params.iter().map(move |p| (d.name, p)));
         let l = LAWS
             .iter()
-            .flat_map(|d| d.params.iter().map(move |p| (d.name, p)));
+            .flat_map(|d| d.params.iter().chain(d.rotation).map(move |p| (d.name, p)));
         let p = PREDICATES
             .iter()
             .flat_map(|d| d.params.iter().map(move |p| (d.name, p)));
@@ -806,6 +1066,7 @@ mod tests {
         }
         for d in LAWS {
             unique(d.name, d.params.iter().map(|p| p.name));
+            unique(d.name, d.rotation.iter().map(|p| p.name));
         }
         for d in PREDICATES {
             unique(d.name, d.params.iter().map(|p| p.name));
@@ -817,14 +1078,8 @@ mod tests {
         for (of, p) in all_params() {
             match (p.kind, p.default) {
                 (ParamKind::Number(range), ParamDefault::Number(d)) => {
-                    let ok = d.is_finite()
-                        && match range {
-                            Range::Finite => true,
-                            Range::Positive => d > 0.0,
-                            Range::NonNegative => d >= 0.0,
-                        };
                     assert!(
-                        ok,
+                        range.contains(d),
                         "the default of `{}` of `{of}` is outside its range",
                         p.name
                     );
@@ -843,6 +1098,38 @@ mod tests {
                         p.name
                     )
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn a_law_takes_the_same_parameters_in_the_same_order_on_every_axis() {
+        for d in LAWS {
+            let names = |ps: &[ParamDef]| ps.iter().map(|p| p.name).collect::<Vec<_>>();
+            assert_eq!(names(d.params), names(d.rotation), "law `{}`", d.name);
+            for (t, r) in d.params.iter().zip(d.rotation) {
+                assert_eq!(
+                    t.default == ParamDefault::Required,
+                    r.default == ParamDefault::Required,
+                    "`{}` of `{}` is required on one kind of axis only",
+                    t.name,
+                    d.name
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn every_rotation_number_has_a_rotational_unit() {
+        for d in LAWS {
+            for p in d.rotation {
+                assert!(
+                    !matches!(p.unit, "m" | "m/s" | "N" | "N/m" | "(m/s)/N" | "N·s/m"),
+                    "`{}` of `{}` on a rotation axis has the translational unit {}",
+                    p.name,
+                    d.name,
+                    p.unit
+                );
             }
         }
     }
