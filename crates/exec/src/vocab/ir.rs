@@ -20,7 +20,8 @@ pub enum TaskFrame {
     Start,
     /// A world object's frame (its centre and axes), read every tick from the simulation: it
     /// follows an object that moves, a held one included. An object that leaves the world (a
-    /// `remove` fault) keeps the pose it had when the servo started.
+    /// `remove` fault) keeps the pose it had when the servo started (the world's, if it was
+    /// gone already).
     Object(String),
 }
 

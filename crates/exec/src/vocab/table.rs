@@ -663,7 +663,7 @@ pub static FRAMES: &[FrameDef] = &[
     FrameDef {
         name: "OBJ",
         id: FrameId::Object,
-        doc: "the frame of the world object named `OBJ` (its centre and axes), read every tick, so it follows an object that moves (a held one too); one removed by a fault keeps the pose it had when the servo started",
+        doc: "the frame of the world object named `OBJ` (its centre and axes), read every tick, so it follows an object that moves (a held one too); one removed by a fault keeps the pose it had when the servo started (the world's, if it was gone already)",
     },
 ];
 
