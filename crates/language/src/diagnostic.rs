@@ -94,7 +94,10 @@ impl Diagnostic {
         }
     }
 
-    /// Render with the source line and a caret under the place.
+    /// Render with the source line and a caret under the place. Spans are byte ranges;
+    /// [`Source::char_range`] turns them into the character indices ariadne counts in, so
+    /// the column it prints and the caret's place are the ones an editor shows, whatever
+    /// characters the line holds.
     pub fn render(&self, source: &Source, color: bool) -> String {
         use ariadne::{Config, IndexType, Label as ALabel, Report, ReportKind};
         let kind = match self.severity {
@@ -102,45 +105,59 @@ impl Diagnostic {
             Severity::Warning => ReportKind::Warning,
         };
         let name = source.name.clone();
-        let range = |s: Span| {
-            let end = s.end.max(s.start).min(source.text.len());
-            let start = s.start.min(end);
-            // ariadne wants a non-empty range to draw a caret.
-            if start == end && end < source.text.len() {
-                start..end + 1
-            } else {
-                start..end
-            }
-        };
         let label = if self.label.is_empty() {
             self.message.clone()
         } else {
             self.label.clone()
         };
-        let mut report = Report::build(kind, (name.clone(), range(self.span)))
+        let at = |span: Span| (name.clone(), source.char_range(span));
+        let mut report = Report::build(kind, at(self.span))
             .with_config(
                 Config::default()
                     .with_color(color)
-                    .with_index_type(IndexType::Byte),
+                    .with_index_type(IndexType::Char),
             )
             .with_code(self.code)
             .with_message(&self.message)
-            .with_label(ALabel::new((name.clone(), range(self.span))).with_message(label));
+            .with_label(ALabel::new(at(self.span)).with_message(label));
         for l in &self.secondary {
-            report = report
-                .with_label(ALabel::new((name.clone(), range(l.span))).with_message(&l.message));
+            report = report.with_label(ALabel::new(at(l.span)).with_message(&l.message));
         }
         for n in &self.notes {
             report = report.with_note(n);
         }
         let mut out = Vec::new();
-        let cache = (name, ariadne::Source::from(source.text.as_str()));
+        let text = lines_as_counted(&source.text);
+        let cache = (name.clone(), ariadne::Source::from(text.as_ref()));
         if report.finish().write(cache, &mut out).is_err() {
             // Rendering into memory cannot fail in practice; fall back to the headline.
             return self.headline(source);
         }
         String::from_utf8_lossy(&out).into_owned()
     }
+}
+
+/// The text with the characters ariadne would take for line ends, but [`Source`] (and
+/// rustc, toml, editors) do not, shown as spaces: a lone `\r`, vertical tab, form feed,
+/// U+0085, U+2028, U+2029. One character for one, so character indices stay; the line
+/// numbers of the report then agree with [`Diagnostic::headline`].
+fn lines_as_counted(text: &str) -> std::borrow::Cow<'_, str> {
+    let exotic = |c: char| {
+        matches!(
+            c,
+            '\r' | '\x0B' | '\x0C' | '\u{85}' | '\u{2028}' | '\u{2029}'
+        )
+    };
+    if !text.contains(exotic) {
+        return std::borrow::Cow::Borrowed(text);
+    }
+    let mut out = String::with_capacity(text.len());
+    let mut chars = text.chars().peekable();
+    while let Some(c) = chars.next() {
+        let crlf = c == '\r' && chars.peek() == Some(&'\n');
+        out.push(if exotic(c) && !crlf { ' ' } else { c });
+    }
+    std::borrow::Cow::Owned(out)
 }
 
 /// Render a list of diagnostics, errors and warnings in source order.
