@@ -6,7 +6,7 @@ use serde::Deserialize;
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use taskgram_language::{Diagnostic, Program, Source, Span};
-use taskgram_sim::{InitialJoints, ObjectSpec, Sim, SimError, WorldSpec};
+use taskgram_sim::{Bounds, InitialJoints, ObjectSpec, SensorSpec, Sim, SimError, WorldSpec};
 use taskgram_traces::Analysis;
 
 use crate::vocab::{self, Plans};
@@ -51,6 +51,15 @@ fn default_max_sim_secs() -> f64 {
 /// 1 ms). Past this a typo (`max_sim_secs = 36000`) would tie up the machine for hours.
 pub const MAX_SIM_SECS_LIMIT: f64 = 3600.0;
 
+impl RunSpec {
+    /// [`RunSpec::max_sim_secs`], s.
+    pub const MAX_SIM_SECS: Bounds = Bounds::above(
+        0.0,
+        MAX_SIM_SECS_LIMIT,
+        "an hour of simulated time; past it a typo would tie up the machine for hours",
+    );
+}
+
 impl Default for RunSpec {
     fn default() -> Self {
         RunSpec {
@@ -89,6 +98,16 @@ pub enum Fault {
 }
 
 impl Fault {
+    /// When a fault happens, s: within the longest run.
+    pub const AT_SECS: Bounds = Bounds::closed(0.0, MAX_SIM_SECS_LIMIT, "");
+    /// How long a force fault pushes, s.
+    pub const DURATION_SECS: Bounds = Bounds::above(0.0, MAX_SIM_SECS_LIMIT, "");
+    /// Each component of a force fault's push, N.
+    pub const FORCE_N: Bounds = Bounds::symmetric(
+        1000.0,
+        "a kilonewton at the tool is beyond what any arm's joints resist",
+    );
+
     pub fn at_secs(&self) -> f64 {
         match self {
             Fault::Remove { at_secs, .. }
@@ -321,6 +340,19 @@ impl Scenario {
                 "E0421",
                 e.to_string(),
             ),
+            SimError::JointOutOfLimits {
+                index, joint_name, ..
+            } => {
+                let key = match &self.file.world.robot.initial_joints {
+                    InitialJoints::Named(_) => joint_name.clone(),
+                    InitialJoints::Ordered(_) => index.to_string(),
+                };
+                (
+                    vec!["world".into(), "robot".into(), "initial_joints".into(), key],
+                    "E0421",
+                    e.to_string(),
+                )
+            }
             SimError::SensorNotOnToolChain { .. } => (
                 vec!["world".into(), "robot".into(), "sensor_link".into()],
                 "E0421",
@@ -344,7 +376,7 @@ impl Scenario {
                         let mut p = vec!["world".to_string(), "objects".into()];
                         if let Some(i) = objects(name) {
                             p.push(i);
-                            p.push(f.split('.').next().unwrap_or(f).to_string());
+                            p.extend(f.split('.').map(String::from));
                         }
                         p
                     }
@@ -356,7 +388,10 @@ impl Scenario {
                             format!("cannot load the robot: {}: {detail}", urdf.display()),
                         );
                     }
-                    (None, f) => vec!["world".into(), f.to_string()],
+                    (None, f) => std::iter::once("world")
+                        .chain(f.split('.'))
+                        .map(String::from)
+                        .collect(),
                 };
                 (p, "E0410", e.to_string())
             }
@@ -383,7 +418,9 @@ impl Scenario {
     }
 }
 
-/// Values serde cannot check: names of objects, signs of times.
+/// Values serde cannot check: every number of the world within its bounds (the simulator's
+/// [`WorldSpec::check`]) and of the run and its faults within theirs, names of objects, the
+/// expected outcome. Each problem points at its value.
 fn validate(file: &ScenarioFile, source: &Source) -> Result<(), LoadError> {
     let text = &source.text;
     let mut diags = Vec::new();
@@ -392,94 +429,13 @@ fn validate(file: &ScenarioFile, source: &Source) -> Result<(), LoadError> {
         diags.push(Diagnostic::error(code, span, msg));
     };
     let w = &file.world;
-    if !(w.dt_secs.is_finite() && w.dt_secs > 0.0 && w.dt_secs <= 0.1) {
-        push(
-            &["world", "dt_secs"],
-            "E0410",
-            format!(
-                "`dt_secs` must be a positive time step of at most 0.1 s, not {}",
-                w.dt_secs
-            ),
-        );
+    for p in w.check() {
+        let mut path = vec!["world"];
+        path.extend(p.path.iter().map(String::as_str));
+        push(&path, "E0410", p.message);
     }
-    let max = file.run.max_sim_secs;
-    if !(max.is_finite() && max > 0.0 && max <= MAX_SIM_SECS_LIMIT) {
-        push(
-            &["run", "max_sim_secs"],
-            "E0410",
-            format!(
-                "`max_sim_secs` must be positive and at most {MAX_SIM_SECS_LIMIT} s (an hour of simulated time), not {max}"
-            ),
-        );
-    }
-    if w.gravity.iter().any(|x| !x.is_finite()) {
-        push(
-            &["world", "gravity"],
-            "E0410",
-            "`gravity` must be finite".into(),
-        );
-    }
-    if let Some(n) = w.solver_iterations
-        && !(1..=100).contains(&n)
-    {
-        push(
-            &["world", "solver_iterations"],
-            "E0410",
-            format!("`solver_iterations` must be between 1 and 100, not {n}"),
-        );
-    }
-    let r = &w.robot;
-    for (key, v) in [
-        ("base_position", &r.base_position),
-        ("base_rpy", &r.base_rpy),
-    ] {
-        if v.iter().any(|x| !x.is_finite()) {
-            push(
-                &["world", "robot", key],
-                "E0410",
-                format!("`{key}` must be finite"),
-            );
-        }
-    }
-    let joints_finite = match &r.initial_joints {
-        InitialJoints::Ordered(v) => v.iter().all(|x| x.is_finite()),
-        InitialJoints::Named(m) => m.values().all(|x| x.is_finite()),
-    };
-    if !joints_finite {
-        push(
-            &["world", "robot", "initial_joints"],
-            "E0410",
-            "`initial_joints` must be finite".into(),
-        );
-    }
-    let sensor = &w.sensor;
-    if let Some(hz) = sensor.lowpass_hz
-        && !(hz.is_finite() && hz > 0.0)
-    {
-        push(
-            &["world", "sensor", "lowpass_hz"],
-            "E0410",
-            format!("`lowpass_hz` must be a positive frequency, not {hz}"),
-        );
-    }
-    for (key, v) in [
-        ("noise_std_n", sensor.noise_std_n),
-        ("noise_std_nm", sensor.noise_std_nm),
-    ] {
-        if !(v.is_finite() && v >= 0.0) {
-            push(
-                &["world", "sensor", key],
-                "E0410",
-                format!("`{key}` must be a standard deviation of at least 0, not {v}"),
-            );
-        }
-    }
-    if sensor.bias.iter().any(|x| !x.is_finite()) {
-        push(
-            &["world", "sensor", "bias"],
-            "E0410",
-            "`bias` must be finite".into(),
-        );
+    if let Err(m) = RunSpec::MAX_SIM_SECS.check("max_sim_secs", file.run.max_sim_secs, "s") {
+        push(&["run", "max_sim_secs"], "E0410", m);
     }
     let mut names: BTreeSet<&str> = BTreeSet::new();
     for (i, o) in w.objects.iter().enumerate() {
@@ -491,30 +447,16 @@ fn validate(file: &ScenarioFile, source: &Source) -> Result<(), LoadError> {
                 format!("object `{}` is defined more than once", o.name),
             );
         }
-        if o.position.iter().chain(&o.rpy).any(|x| !x.is_finite()) {
-            push(
-                &["world", "objects", &idx],
-                "E0410",
-                format!(
-                    "object `{}` has a non-finite position or orientation",
-                    o.name
-                ),
-            );
-        }
     }
     let mut known: BTreeSet<String> = names.iter().map(|s| s.to_string()).collect();
     for (i, f) in file.faults.iter().enumerate() {
         let idx = i.to_string();
-        if !(f.at_secs().is_finite() && f.at_secs() >= 0.0) {
-            push(
-                &["faults", &idx, "at_secs"],
-                "E0410",
-                format!(
-                    "`at_secs` must be a time of at least 0, not {}",
-                    f.at_secs()
-                ),
-            );
-        }
+        let mut check = |key: &str, bounds: &Bounds, x: f64, unit: &str| {
+            if let Err(m) = bounds.check(key, x, unit) {
+                push(&["faults", &idx, key], "E0410", m);
+            }
+        };
+        check("at_secs", &Fault::AT_SECS, f.at_secs(), "s");
         let object = match f {
             Fault::Remove { object, .. } => Some(object),
             Fault::Move {
@@ -523,26 +465,34 @@ fn validate(file: &ScenarioFile, source: &Source) -> Result<(), LoadError> {
                 rpy,
                 ..
             } => {
-                if position.iter().chain(rpy).any(|x| !x.is_finite()) {
-                    push(
-                        &["faults", &idx],
-                        "E0410",
-                        "a move fault needs a finite `position` and `rpy`".into(),
-                    );
+                let place = [
+                    ("position", position, ObjectSpec::POSITION_M, "m"),
+                    ("rpy", rpy, ObjectSpec::ANGLE_RAD, "rad"),
+                ];
+                for (key, xs, bounds, unit) in place {
+                    for (j, x) in xs.iter().enumerate() {
+                        if let Err(m) = bounds.check(key, *x, unit) {
+                            push(&["faults", &idx, key, &j.to_string()], "E0410", m);
+                        }
+                    }
                 }
                 Some(object)
             }
             Fault::Bias { bias, .. } => {
-                if bias.iter().any(|x| !x.is_finite()) {
-                    push(
-                        &["faults", &idx, "bias"],
-                        "E0410",
-                        "a bias fault needs a finite `bias`".into(),
-                    );
+                for (j, b) in bias.iter().enumerate() {
+                    let (bounds, unit) = SensorSpec::bias_bounds(j);
+                    if let Err(m) = bounds.check("bias", *b, unit) {
+                        push(&["faults", &idx, "bias", &j.to_string()], "E0410", m);
+                    }
                 }
                 None
             }
             Fault::Add { object, .. } => {
+                for p in object.check() {
+                    let mut path = vec!["faults", &idx, "object"];
+                    path.extend(p.path.iter().map(String::as_str));
+                    push(&path, "E0410", p.message);
+                }
                 known.insert(object.name.clone());
                 None
             }
@@ -551,15 +501,11 @@ fn validate(file: &ScenarioFile, source: &Source) -> Result<(), LoadError> {
                 force_n,
                 ..
             } => {
-                if !(duration_secs.is_finite() && *duration_secs > 0.0)
-                    || force_n.iter().any(|x| !x.is_finite())
-                {
-                    push(
-                        &["faults", &idx],
-                        "E0410",
-                        "a force fault needs a finite `force_n` and a positive `duration_secs`"
-                            .into(),
-                    );
+                check("duration_secs", &Fault::DURATION_SECS, *duration_secs, "s");
+                for (j, x) in force_n.iter().enumerate() {
+                    if let Err(m) = Fault::FORCE_N.check("force_n", *x, "N") {
+                        push(&["faults", &idx, "force_n", &j.to_string()], "E0410", m);
+                    }
                 }
                 None
             }

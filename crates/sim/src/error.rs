@@ -86,6 +86,30 @@ pub enum SimError {
         /// The name that was asked for.
         joint_name: String,
     },
+    /// A joint's start value is outside the joint's limits in the URDF.
+    #[error(
+        "{}: joint `{joint_name}` cannot start at {} {unit}: its limits in the URDF are {} to {} {unit}",
+        path.display(),
+        crate::bounds::number(*value),
+        crate::bounds::number(*lower),
+        crate::bounds::number(*upper)
+    )]
+    JointOutOfLimits {
+        /// The URDF file.
+        path: PathBuf,
+        /// The joint.
+        joint_name: String,
+        /// Its index in [`crate::Sim::joint_names`].
+        index: usize,
+        /// The value asked for.
+        value: f64,
+        /// The URDF's lower limit.
+        lower: f64,
+        /// The URDF's upper limit.
+        upper: f64,
+        /// `rad` or `m`.
+        unit: &'static str,
+    },
     /// The F/T sensor link is not on the chain from the base to the tool link.
     #[error(
         "{}: sensor link `{sensor_link}` is not between the base and the tool link `{tool_link}`",

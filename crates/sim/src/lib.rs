@@ -81,6 +81,7 @@
 //! same spec and the same command sequence give bit-identical states on the same build and
 //! machine. (Across CPUs, rapier's `enhanced-determinism` feature would be needed.)
 
+pub mod bounds;
 mod convert;
 mod error;
 mod geometry;
@@ -90,6 +91,7 @@ mod sim;
 mod spec;
 mod urdf;
 
+pub use bounds::Bounds;
 pub use error::SimError;
 pub use geometry::{BodyGeometry, BodyKind, ShapeGeometry, ShapeKind};
 pub use nalgebra;
@@ -101,5 +103,5 @@ pub use sim::{
 };
 pub use spec::{
     DEFAULT_FRICTION, DEFAULT_SOLVER_ITERATIONS, InitialJoints, ObjectSpec, RobotSpec, SensorSpec,
-    ShapeSpec, UR5E_HOME_JOINTS, WorldSpec, bundled_robots_dir,
+    ShapeSpec, SpecProblem, UR5E_HOME_JOINTS, WorldSpec, bundled_robots_dir,
 };

@@ -171,16 +171,12 @@ impl Sim {
     /// Builds the world: loads the robot's URDF (relative paths against `base_dir`), places it,
     /// sets its initial joints, and adds the objects.
     pub fn new(spec: &WorldSpec, base_dir: &Path) -> Result<Sim, SimError> {
-        if !(spec.dt_secs > 0.0 && spec.dt_secs.is_finite()) {
-            return Err(invalid(
-                "dt_secs",
-                format!("must be positive, got {}", spec.dt_secs),
-            ));
+        // Every number within its bounds before rapier sees any (a scenario loader reports
+        // them all, with their places, before it gets here).
+        if let Some(p) = spec.check().into_iter().next() {
+            return Err(invalid(p.path.join("."), p.message));
         }
         let iterations = spec.solver_iterations.unwrap_or(DEFAULT_SOLVER_ITERATIONS);
-        if iterations == 0 {
-            return Err(invalid("solver_iterations", "must be at least 1"));
-        }
         let mut world = PhysicsWorld::new();
         world.gravity = vec_from_na(&Vector3::from(spec.gravity));
         world.integration_parameters.dt = f32_of(spec.dt_secs);
@@ -546,24 +542,22 @@ impl Sim {
                 object: spec.name.clone(),
             });
         }
-        let field = |f: &str| format!("objects[{}].{f}", spec.name);
-        let positive = |x: f64| x > 0.0 && x.is_finite();
+        if let Some(p) = spec.check().into_iter().next() {
+            let field = format!("objects[{}].{}", spec.name, p.path.join("."));
+            return Err(invalid(field, p.message));
+        }
         let shape = match spec.shape {
-            ShapeSpec::Box { size } if size.iter().all(|s| positive(*s)) => SharedShape::cuboid(
+            ShapeSpec::Box { size } => SharedShape::cuboid(
                 f32_of(size[0] / 2.0),
                 f32_of(size[1] / 2.0),
                 f32_of(size[2] / 2.0),
             ),
-            ShapeSpec::Cylinder { radius, height } if positive(radius) && positive(height) => {
+            ShapeSpec::Cylinder { radius, height } => {
                 SharedShape::cylinder(f32_of(height / 2.0), f32_of(radius))
             }
-            ShapeSpec::Sphere { radius } if positive(radius) => SharedShape::ball(f32_of(radius)),
-            _ => return Err(invalid(field("shape"), "dimensions must be positive")),
+            ShapeSpec::Sphere { radius } => SharedShape::ball(f32_of(radius)),
         };
         let friction = spec.friction.unwrap_or(DEFAULT_FRICTION);
-        if friction.is_nan() || friction < 0.0 {
-            return Err(invalid(field("friction"), "must be ≥ 0"));
-        }
         let pose = pose_from_na(&iso_from_xyz_rpy(spec.position, spec.rpy));
         let builder = if spec.movable {
             RigidBodyBuilder::dynamic().can_sleep(false)
@@ -579,8 +573,7 @@ impl Sim {
             collider = collider.rotation(rapier3d::math::Vector::X * std::f32::consts::FRAC_PI_2);
         }
         match spec.mass_kg {
-            Some(m) if positive(m) => collider = collider.mass(f32_of(m)),
-            Some(_) => return Err(invalid(field("mass_kg"), "must be positive")),
+            Some(m) => collider = collider.mass(f32_of(m)),
             None => collider = collider.density(1000.0),
         }
         let collider =
@@ -627,6 +620,15 @@ impl Sim {
             .ok_or_else(|| SimError::UnknownObject {
                 object: name.into(),
             })?;
+        let place = [
+            ("position", position, ObjectSpec::POSITION_M, "m"),
+            ("rpy", rpy, ObjectSpec::ANGLE_RAD, "rad"),
+        ];
+        for (key, xs, bounds, unit) in place {
+            if let Some(m) = xs.iter().find_map(|x| bounds.check(key, *x, unit).err()) {
+                return Err(invalid(format!("objects[{name}].{key}"), m));
+            }
+        }
         if let Some(rb) = self.world.bodies.get_mut(entry.body) {
             rb.set_position(pose_from_na(&iso_from_xyz_rpy(position, rpy)), true);
             rb.set_linvel(rapier3d::math::Vector::ZERO, true);
@@ -1073,6 +1075,43 @@ fn friction_basis(d: &Vector3<f64>) -> [Vector3<f64>; 2] {
     [t1, d.cross(&t1)]
 }
 
+/// The start configuration against the URDF: a value beyond a joint's limits is refused (rapier
+/// would start the servo from it and fail); a joint without limits (`continuous`) takes any
+/// angle, beyond half a turn modulo a turn (the same pose, in range of rapier's `f32`); a
+/// prismatic joint without limits stays within the world's extent.
+fn initial_within_limits(
+    path: &Path,
+    joints: &[ActuatedJoint],
+    mut initial: Vec<f64>,
+) -> Result<Vec<f64>, SimError> {
+    use std::f64::consts::{PI, TAU};
+    for (i, (joint, q)) in joints.iter().zip(&mut initial).enumerate() {
+        let unit = if joint.prismatic { "m" } else { "rad" };
+        let [lower, upper] = match joint.limits {
+            Some(limits) => limits,
+            None if !joint.prismatic => {
+                if !(-PI..=PI).contains(q) {
+                    *q = (*q + PI).rem_euclid(TAU) - PI;
+                }
+                continue;
+            }
+            None => [ObjectSpec::POSITION_M.min, ObjectSpec::POSITION_M.max],
+        };
+        if !(lower..=upper).contains(q) {
+            return Err(SimError::JointOutOfLimits {
+                path: path.to_path_buf(),
+                joint_name: joint.name.clone(),
+                index: i,
+                value: *q,
+                lower,
+                upper,
+                unit,
+            });
+        }
+    }
+    Ok(initial)
+}
+
 /// Loads the URDF into `world` as a multibody and gathers everything the Sim needs about it.
 fn load_robot(
     world: &mut PhysicsWorld,
@@ -1253,6 +1292,7 @@ fn load_robot(
             q
         }
     };
+    let initial = initial_within_limits(&path, &joints, initial)?;
     let Some((mb, _)) = world.multibody_joints.get_mut(joint_handle) else {
         return Err(invalid(
             "robot.urdf",

@@ -8,6 +8,8 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
+use crate::bounds::Bounds;
+
 /// The whole simulated world.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -38,6 +40,104 @@ pub const DEFAULT_SOLVER_ITERATIONS: usize = 4;
 
 fn default_dt_secs() -> f64 {
     0.001
+}
+
+/// A number of a spec outside its [`Bounds`] ([`WorldSpec::check`]): where it is, as the keys
+/// of the scenario's `[world]` table that lead to it (array indices as numbers:
+/// `["objects", "2", "position", "0"]`), and what is wrong with it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpecProblem {
+    /// TOML keys from the world table down to the value.
+    pub path: Vec<String>,
+    /// What is wrong, with the allowed range.
+    pub message: String,
+}
+
+/// The problems of the numbers of a spec, collected with their places.
+#[derive(Debug, Default)]
+struct Problems {
+    prefix: Vec<String>,
+    found: Vec<SpecProblem>,
+}
+
+impl Problems {
+    fn at(&self, keys: &[&str]) -> Vec<String> {
+        let mut path = self.prefix.clone();
+        path.extend(keys.iter().map(|k| (*k).to_string()));
+        path
+    }
+
+    fn check(&mut self, keys: &[&str], bounds: &Bounds, x: f64, unit: &str) {
+        let name = keys.iter().rev().find(|k| k.parse::<usize>().is_err());
+        if let Err(message) = bounds.check(name.copied().unwrap_or("value"), x, unit) {
+            let path = self.at(keys);
+            self.found.push(SpecProblem { path, message });
+        }
+    }
+
+    /// Each element of a vector, at its index.
+    fn check_each(&mut self, key: &str, bounds: &Bounds, xs: &[f64], unit: &str) {
+        for (i, x) in xs.iter().enumerate() {
+            self.check(&[key, &i.to_string()], bounds, *x, unit);
+        }
+    }
+
+    fn nested(&mut self, keys: &[&str], f: impl FnOnce(&mut Problems)) {
+        let mut inner = Problems {
+            prefix: self.at(keys),
+            found: Vec::new(),
+        };
+        f(&mut inner);
+        self.found.extend(inner.found);
+    }
+}
+
+impl WorldSpec {
+    /// The time steps the simulator takes, s.
+    pub const DT_SECS: Bounds = Bounds::closed(
+        1e-5,
+        0.01,
+        "below 10 µs a second of simulated time takes 100 000 steps, hours of computing for a \
+         long run; above 10 ms the force loops, tuned at 1 ms, go unstable on a stiff contact",
+    );
+    /// Each component of gravity, m/s².
+    pub const GRAVITY_MPS2: Bounds = Bounds::symmetric(100.0, "ten times the Earth's");
+    /// Solver iterations per step.
+    pub const SOLVER_ITERATIONS: std::ops::RangeInclusive<usize> = 1..=100;
+
+    /// Every number of the world outside its bounds, with its place: the time step, gravity,
+    /// the objects ([`ObjectSpec::check`]), the robot's placement, the sensor. Joint values
+    /// are checked against the URDF's limits when the robot is loaded ([`crate::Sim::new`]).
+    pub fn check(&self) -> Vec<SpecProblem> {
+        let mut p = Problems::default();
+        p.check(&["dt_secs"], &WorldSpec::DT_SECS, self.dt_secs, "s");
+        p.check_each("gravity", &WorldSpec::GRAVITY_MPS2, &self.gravity, "m/s²");
+        if let Some(n) = self.solver_iterations
+            && !WorldSpec::SOLVER_ITERATIONS.contains(&n)
+        {
+            let r = WorldSpec::SOLVER_ITERATIONS;
+            p.found.push(SpecProblem {
+                path: p.at(&["solver_iterations"]),
+                message: format!(
+                    "`solver_iterations` must be from {} to {}, not {n}",
+                    r.start(),
+                    r.end()
+                ),
+            });
+        }
+        for (i, o) in self.objects.iter().enumerate() {
+            p.nested(&["objects", &i.to_string()], |p| o.check_into(p));
+        }
+        p.nested(&["robot"], |p| self.robot.check_into(p));
+        // The filter's bounds follow the step; a step out of range is reported above.
+        let dt = if WorldSpec::DT_SECS.contains(self.dt_secs) {
+            self.dt_secs
+        } else {
+            default_dt_secs()
+        };
+        p.nested(&["sensor"], |p| self.sensor.check_into(p, dt));
+        p.found
+    }
 }
 
 fn default_gravity() -> [f64; 3] {
@@ -71,6 +171,66 @@ pub struct ObjectSpec {
 
 /// Friction of objects and robot links unless a spec says otherwise.
 pub const DEFAULT_FRICTION: f64 = 0.5;
+
+impl ObjectSpec {
+    /// Each coordinate of a place in the world, m.
+    pub const POSITION_M: Bounds = Bounds::symmetric(
+        100.0,
+        "the simulator computes in f32: 100 m from the origin its resolution is 8 µm, and \
+         farther out coarser than its contact tolerances",
+    );
+    /// Each angle of an orientation (roll, pitch, yaw), rad.
+    pub const ANGLE_RAD: Bounds = Bounds::symmetric(std::f64::consts::TAU, "a turn either way");
+    /// A side, radius or height of a shape, m.
+    pub const SIZE_M: Bounds = Bounds::closed(
+        1e-4,
+        100.0,
+        "below 0.1 mm the solver's contact tolerances swallow a shape",
+    );
+    /// The mass of a movable object, kg.
+    pub const MASS_KG: Bounds = Bounds::closed(
+        1e-3,
+        1e3,
+        "from 1 g to 1 t: beyond, the mass ratio with the arm's links defeats the contact solver",
+    );
+    /// A Coulomb friction coefficient.
+    pub const FRICTION: Bounds = Bounds::closed(
+        0.0,
+        10.0,
+        "real materials' coefficients are below about 2, rubber on rubber",
+    );
+
+    /// Every number of the object outside its bounds; paths are relative to the object.
+    pub fn check(&self) -> Vec<SpecProblem> {
+        let mut p = Problems::default();
+        self.check_into(&mut p);
+        p.found
+    }
+
+    fn check_into(&self, p: &mut Problems) {
+        p.check_each("position", &ObjectSpec::POSITION_M, &self.position, "m");
+        p.check_each("rpy", &ObjectSpec::ANGLE_RAD, &self.rpy, "rad");
+        let size = ObjectSpec::SIZE_M;
+        match &self.shape {
+            ShapeSpec::Box { size: s } => p.nested(&["shape", "box"], |p| {
+                p.check_each("size", &size, s, "m");
+            }),
+            ShapeSpec::Cylinder { radius, height } => p.nested(&["shape", "cylinder"], |p| {
+                p.check(&["radius"], &size, *radius, "m");
+                p.check(&["height"], &size, *height, "m");
+            }),
+            ShapeSpec::Sphere { radius } => p.nested(&["shape", "sphere"], |p| {
+                p.check(&["radius"], &size, *radius, "m");
+            }),
+        }
+        if let Some(m) = self.mass_kg {
+            p.check(&["mass_kg"], &ObjectSpec::MASS_KG, m, "kg");
+        }
+        if let Some(f) = self.friction {
+            p.check(&["friction"], &ObjectSpec::FRICTION, f, "");
+        }
+    }
+}
 
 /// A primitive collision shape. In TOML: `shape = { box = { size = [1, 1, 0.05] } }`.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -136,6 +296,42 @@ pub enum InitialJoints {
     Named(BTreeMap<String, f64>),
 }
 
+impl RobotSpec {
+    fn check_into(&self, p: &mut Problems) {
+        p.check_each(
+            "base_position",
+            &ObjectSpec::POSITION_M,
+            &self.base_position,
+            "m",
+        );
+        p.check_each("base_rpy", &ObjectSpec::ANGLE_RAD, &self.base_rpy, "rad");
+        // Finite here; within the joints' limits once the URDF says what they are.
+        let finite = |name: String, q: f64, p: &mut Problems| {
+            if !q.is_finite() {
+                p.found.push(SpecProblem {
+                    path: p.at(&["initial_joints", &name]),
+                    message: format!(
+                        "`initial_joints` must be finite numbers, not {}",
+                        crate::bounds::number(q)
+                    ),
+                });
+            }
+        };
+        match &self.initial_joints {
+            InitialJoints::Ordered(v) => {
+                for (i, q) in v.iter().enumerate() {
+                    finite(i.to_string(), *q, p);
+                }
+            }
+            InitialJoints::Named(m) => {
+                for (name, q) in m {
+                    finite(name.clone(), *q, p);
+                }
+            }
+        }
+    }
+}
+
 impl Default for InitialJoints {
     fn default() -> Self {
         InitialJoints::Ordered(Vec::new())
@@ -162,6 +358,71 @@ pub struct SensorSpec {
     /// un-zeroed real sensor has. Default 0.
     #[serde(default)]
     pub bias: [f64; 6],
+}
+
+impl SensorSpec {
+    /// The low-pass filter's cut-off, Hz, from 0.1 Hz to the step's Nyquist frequency
+    /// `0.5 / dt_secs` (500 Hz at 1 ms): [`SensorSpec::lowpass_hz_bounds`].
+    pub fn lowpass_hz_bounds(dt_secs: f64) -> Bounds {
+        Bounds::closed(
+            0.1,
+            0.5 / dt_secs,
+            "from a time constant of 1.6 s to the step's Nyquist frequency, 0.5 / dt_secs, \
+             above which the filter filters nothing",
+        )
+    }
+    /// The noise's standard deviation on each force component, N.
+    pub const NOISE_STD_N: Bounds = Bounds::closed(
+        0.0,
+        100.0,
+        "more would drown a wrist sensor's measuring range",
+    );
+    /// The noise's standard deviation on each torque component, N·m.
+    pub const NOISE_STD_NM: Bounds = Bounds::closed(
+        0.0,
+        10.0,
+        "more would drown a wrist sensor's measuring range",
+    );
+    /// Each force component of an offset, N.
+    pub const BIAS_N: Bounds = Bounds::symmetric(1000.0, "wrist F/T sensors measure less");
+    /// Each torque component of an offset, N·m.
+    pub const BIAS_NM: Bounds = Bounds::symmetric(100.0, "wrist F/T sensors measure less");
+
+    /// The bounds and unit of component `i` of an offset `[fx, fy, fz, tx, ty, tz]`.
+    pub fn bias_bounds(i: usize) -> (Bounds, &'static str) {
+        if i < 3 {
+            (SensorSpec::BIAS_N, "N")
+        } else {
+            (SensorSpec::BIAS_NM, "N·m")
+        }
+    }
+
+    fn check_into(&self, p: &mut Problems, dt_secs: f64) {
+        if let Some(hz) = self.lowpass_hz {
+            p.check(
+                &["lowpass_hz"],
+                &SensorSpec::lowpass_hz_bounds(dt_secs),
+                hz,
+                "Hz",
+            );
+        }
+        p.check(
+            &["noise_std_n"],
+            &SensorSpec::NOISE_STD_N,
+            self.noise_std_n,
+            "N",
+        );
+        p.check(
+            &["noise_std_nm"],
+            &SensorSpec::NOISE_STD_NM,
+            self.noise_std_nm,
+            "N·m",
+        );
+        for (i, b) in self.bias.iter().enumerate() {
+            let (bounds, unit) = SensorSpec::bias_bounds(i);
+            p.check(&["bias", &i.to_string()], &bounds, *b, unit);
+        }
+    }
 }
 
 /// The directory holding the bundled robot descriptions (`robots/` at the repository root).
@@ -277,6 +538,77 @@ mod tests {
         assert!(spec.objects[1].movable);
         assert!(matches!(spec.robot.initial_joints, InitialJoints::Named(ref m) if m.len() == 1));
         assert_eq!(spec.sensor, SensorSpec::default());
+    }
+
+    #[test]
+    fn the_bundled_world_is_within_every_bound() {
+        assert_eq!(WorldSpec::ur5e_probe_over_table().check(), []);
+    }
+
+    #[test]
+    fn each_number_out_of_bounds_is_reported_at_its_place_with_its_range() {
+        let text = r#"
+            dt_secs = 1e-12
+            gravity = [0, 0, -1e308]
+            [robot]
+            urdf = "x.urdf"
+            tool_link = "tcp"
+            sensor_link = "ft_sensor"
+            initial_joints = { elbow_joint = nan }
+            base_rpy = [0, 0, 100]
+            [sensor]
+            lowpass_hz = 600
+            noise_std_n = -1
+            bias = [0, 0, 0, 0, 0, 1e6]
+            [[objects]]
+            name = "t"
+            shape = { cylinder = { radius = 0.0, height = 1e9 } }
+            position = [0, 0, inf]
+            mass_kg = -2
+            friction = 11
+        "#;
+        let spec: WorldSpec = toml::from_str(text).expect("parses");
+        let problems: Vec<(String, String)> = spec
+            .check()
+            .into_iter()
+            .map(|p| (p.path.join("."), p.message))
+            .collect();
+        let paths: Vec<&str> = problems.iter().map(|(p, _)| p.as_str()).collect();
+        assert_eq!(
+            paths,
+            [
+                "dt_secs",
+                "gravity.2",
+                "objects.0.position.2",
+                "objects.0.shape.cylinder.radius",
+                "objects.0.shape.cylinder.height",
+                "objects.0.mass_kg",
+                "objects.0.friction",
+                "robot.base_rpy.2",
+                "robot.initial_joints.elbow_joint",
+                "sensor.lowpass_hz",
+                "sensor.noise_std_n",
+                "sensor.bias.5",
+            ]
+        );
+        let message = |path: &str| &problems.iter().find(|(p, _)| p == path).unwrap().1;
+        assert!(
+            message("dt_secs")
+                .starts_with("`dt_secs` must be from 1e-5 to 0.01 s, not 1e-12 (below 10 µs"),
+            "{}",
+            message("dt_secs")
+        );
+        assert!(
+            message("sensor.lowpass_hz")
+                .starts_with("`lowpass_hz` must be from 0.1 to 500 Hz, not 600")
+        );
+        assert!(
+            message("sensor.bias.5").starts_with("`bias` must be from -100 to 100 N·m, not 1e6")
+        );
+        assert!(
+            message("objects.0.mass_kg")
+                .starts_with("`mass_kg` must be from 0.001 to 1000 kg, not -2")
+        );
     }
 
     #[test]

@@ -239,3 +239,95 @@ fn bundled_robots_expose_their_joints_and_frames() {
     assert_eq!(gripper.joint_names().len(), 8);
     assert!((gripper.gripper_width().expect("has a gripper") - 0.04).abs() < 1e-6);
 }
+
+/// Issue 20: `-1e308` for a joint made rapier panic on the first step (a clamp with NaN).
+#[test]
+fn a_start_value_beyond_a_joints_limits_is_refused_with_the_limits() {
+    let mut spec = WorldSpec::ur5e_probe_over_table();
+    spec.robot.initial_joints = InitialJoints::Ordered(vec![0.0, -1.68, -1e308, 0.0, 0.0, 0.0]);
+    let err = Sim::new(&spec, Path::new(".")).expect_err("beyond the elbow's limits");
+    assert!(
+        matches!(
+            err,
+            SimError::JointOutOfLimits { index: 2, ref joint_name, .. } if joint_name == "elbow_joint"
+        ),
+        "{err:?}"
+    );
+    let message = err.to_string();
+    assert!(
+        message.ends_with(
+            "joint `elbow_joint` cannot start at -1e308 rad: its limits in the URDF are \
+             -3.141592653589793 to 3.141592653589793 rad"
+        ),
+        "{message}"
+    );
+    // The limits themselves are allowed.
+    spec.robot.initial_joints =
+        InitialJoints::Named([("elbow_joint".to_string(), std::f64::consts::PI)].into());
+    assert!(Sim::new(&spec, Path::new(".")).is_ok());
+}
+
+#[test]
+fn a_continuous_joint_starts_from_any_angle_modulo_a_turn() {
+    let dir = scratch("continuous");
+    let urdf = dir.join("wheel.urdf");
+    let text = urdf_with_mesh("unused.stl")
+        .replace(r#"type="revolute""#, r#"type="continuous""#)
+        .replace(
+            r#"<collision><origin xyz="0 0 0.1"/><geometry><mesh filename="unused.stl"/></geometry></collision>"#,
+            r#"<collision><origin xyz="0 0 0.1"/><geometry><box size="0.05 0.05 0.2"/></geometry></collision>"#,
+        );
+    std::fs::write(&urdf, text).unwrap();
+    let mut spec = spec_for(&urdf);
+    for (q, expected) in [
+        (1.0, 1.0),
+        (-3.0, -3.0),
+        (1.0 + 4.0 * std::f64::consts::TAU, 1.0),
+        (
+            -1e308,
+            (-1e308f64 + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+                - std::f64::consts::PI,
+        ),
+    ] {
+        spec.robot.initial_joints = InitialJoints::Ordered(vec![q]);
+        let mut sim = Sim::new(&spec, &dir).expect("a continuous joint takes any angle");
+        let got = sim.joint_positions()[0];
+        assert!(
+            (got - expected).abs() < 1e-5,
+            "{q}: starts at {got}, not {expected}"
+        );
+        assert!((-std::f64::consts::PI..=std::f64::consts::PI).contains(&got));
+        for _ in 0..50 {
+            sim.step();
+        }
+        assert!(sim.joint_positions()[0].is_finite());
+    }
+}
+
+#[test]
+fn numbers_out_of_their_bounds_are_refused_before_rapier_sees_them() {
+    type Break = fn(&mut WorldSpec);
+    let cases: [(&str, Break); 6] = [
+        ("dt_secs", |s| s.dt_secs = 1e-12),
+        ("gravity.2", |s| s.gravity[2] = -1e308),
+        ("robot.base_position.0", |s| {
+            s.robot.base_position[0] = f64::NAN
+        }),
+        ("objects.0.shape.box.size.1", |s| {
+            s.objects[0].shape = taskgram_sim::ShapeSpec::Box {
+                size: [1.0, -1.0, 1.0],
+            }
+        }),
+        ("objects.0.mass_kg", |s| s.objects[0].mass_kg = Some(0.0)),
+        ("sensor.lowpass_hz", |s| s.sensor.lowpass_hz = Some(1e6)),
+    ];
+    for (field, break_it) in cases {
+        let mut spec = WorldSpec::ur5e_probe_over_table();
+        break_it(&mut spec);
+        let err = Sim::new(&spec, Path::new(".")).expect_err(field);
+        assert!(
+            matches!(err, SimError::InvalidSpec { field: ref f, .. } if f == field),
+            "{field}: {err}"
+        );
+    }
+}

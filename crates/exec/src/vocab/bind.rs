@@ -4,7 +4,7 @@
 //! diagnostic with its place. The one "did you mean" hint lives here too.
 
 use super::ir::TaskFrame;
-use super::table::{self, ParamDef, ParamDefault, ParamKind, Range};
+use super::table::{self, ParamDef, ParamDefault, ParamKind};
 use std::collections::HashMap;
 use taskgram_language::ast::{Arg, Call, Value};
 use taskgram_language::{Diagnostic, Span};
@@ -30,6 +30,13 @@ pub(crate) fn or_list(items: &[String]) -> String {
     }
 }
 
+/// The label under a number out of its bounds: `allowed: (0, 100] 1/s`.
+fn allowed(range: &table::Bounds, unit: &str) -> String {
+    format!("allowed: {} {unit}", range.interval())
+        .trim_end()
+        .to_string()
+}
+
 pub(crate) fn value_kind(v: &Value) -> &'static str {
     match v {
         Value::Number(..) => "a number",
@@ -48,8 +55,7 @@ pub(crate) struct Binder<'c> {
     /// How messages name the call: "`move_to`", "the `z` law".
     what: String,
     params: &'static [ParamDef],
-    /// Checks that report at the call once every argument has been read (a negative
-    /// number where the table says "zero or more").
+    /// Checks that report at the call once every argument has been read.
     after: Vec<Diagnostic>,
 }
 
@@ -168,25 +174,11 @@ impl<'c> Binder<'c> {
         };
         match &a.value {
             Value::Number(n, span) => {
-                let positive = range == Range::Positive;
-                if !n.is_finite() || (positive && *n <= 0.0) {
-                    let want = if positive {
-                        "a positive number"
-                    } else {
-                        "a finite number"
-                    };
-                    diags.push(Diagnostic::error(
-                        "E0313",
-                        *span,
-                        format!("`{key}` of {} must be {want}, not {n}", self.what),
-                    ));
-                }
-                if range == Range::NonNegative && *n < 0.0 {
-                    self.after.push(Diagnostic::error(
-                        "E0313",
-                        self.call.span,
-                        format!("`{key}` of {} must not be negative", self.what),
-                    ));
+                let subject = format!("`{key}` of {}", self.what);
+                if let Err(m) = range.check_subject(&subject, *n, p.unit) {
+                    diags.push(
+                        Diagnostic::error("E0313", *span, m).with_label(allowed(&range, p.unit)),
+                    );
                 }
                 *n
             }
@@ -208,7 +200,8 @@ impl<'c> Binder<'c> {
     /// A list of numbers, of the table's length when it fixes one (padded or cut to it after
     /// an error, so the compiler can go on).
     pub(crate) fn numbers(&mut self, key: &str, diags: &mut Vec<Diagnostic>) -> Vec<f64> {
-        let ParamKind::Numbers(len) = self.param(key).kind else {
+        let p = self.param(key);
+        let ParamKind::Numbers(len, range) = p.kind else {
             panic!(
                 "`{key}` of {} is not a list in the vocabulary table",
                 self.what
@@ -221,9 +214,16 @@ impl<'c> Binder<'c> {
         match &a.value {
             Value::List(items, span) => {
                 let mut out = Vec::new();
+                let subject = format!("each of `{key}` of {}", self.what);
                 for it in items {
                     match it {
-                        Value::Number(n, _) if n.is_finite() => out.push(*n),
+                        Value::Number(n, span) => {
+                            if let Err(m) = range.check_subject(&subject, *n, p.unit) {
+                                let d = Diagnostic::error("E0313", *span, m);
+                                diags.push(d.with_label(allowed(&range, p.unit)));
+                            }
+                            out.push(*n);
+                        }
                         other => diags.push(Diagnostic::error(
                             "E0314",
                             other.span(),

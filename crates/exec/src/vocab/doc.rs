@@ -14,8 +14,7 @@
 //! differs from its regenerated self.
 
 use super::table::{
-    FRAMES, FUNCTIONS, LAWS, PREDICATES, ParamDef, ParamDefault, ParamKind, Range, SIGNALS,
-    STRATEGIES,
+    FRAMES, FUNCTIONS, LAWS, PREDICATES, ParamDef, ParamDefault, ParamKind, SIGNALS, STRATEGIES,
 };
 use std::fmt::Write;
 
@@ -208,11 +207,9 @@ fn arguments(params: &[ParamDef]) -> String {
 
 fn takes(kind: ParamKind) -> String {
     match kind {
-        ParamKind::Number(Range::Finite) => "a number".into(),
-        ParamKind::Number(Range::Positive) => "a number > 0".into(),
-        ParamKind::Number(Range::NonNegative) => "a number ≥ 0".into(),
-        ParamKind::Numbers(Some(n)) => format!("{n} numbers"),
-        ParamKind::Numbers(None) => "a list of numbers".into(),
+        ParamKind::Number(b) => format!("a number in {}", b.interval()),
+        ParamKind::Numbers(Some(n), b) => format!("{n} numbers in {}", b.interval()),
+        ParamKind::Numbers(None, b) => format!("a list of numbers in {}", b.interval()),
         ParamKind::Object => "an object".into(),
         ParamKind::Frame => {
             let names: Vec<String> = FRAMES.iter().map(|f| code(f.name)).collect();

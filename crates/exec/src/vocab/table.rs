@@ -12,14 +12,16 @@
 //! every row is a new field.
 
 use super::ir::{DEFAULT_MAX_SLIP_M, Signal, TaskFrame};
+pub use taskgram_sim::Bounds;
+use taskgram_sim::ObjectSpec;
 
 /// What a parameter takes.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ParamKind {
-    /// A number within the range.
-    Number(Range),
-    /// A list of finite numbers: exactly that many when `Some`.
-    Numbers(Option<usize>),
+    /// A number within the bounds.
+    Number(Bounds),
+    /// A list of numbers, each within the bounds: exactly that many when `Some`.
+    Numbers(Option<usize>, Bounds),
     /// The name of an object of the world (a name or a string).
     Object,
     /// A task frame: the name of a row of [`FRAMES`].
@@ -30,15 +32,56 @@ pub enum ParamKind {
     Value,
 }
 
-/// The numbers a [`ParamKind::Number`] accepts; every one must be finite.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Range {
-    Finite,
-    /// Greater than zero.
-    Positive,
-    /// Zero or more.
-    NonNegative,
-}
+// The bounds of the numbers a program gives the servos and predicates: finite, and short of
+// what no arm, sensor or gripper does (a typo such as `gain = 3e5` or `set = -1e308` is an
+// error with the range, not a run that diverges).
+
+/// A place or a displacement, m: within the simulated world.
+const COORDINATE_M: Bounds = ObjectSpec::POSITION_M;
+/// A joint position, rad (or m for a prismatic joint).
+const JOINT_POSITION: Bounds = Bounds::symmetric(
+    20.0,
+    "more than three turns either way is beyond any arm's joints",
+);
+/// A position gain, 1/s.
+const GAIN_PER_S: Bounds = Bounds::above(
+    0.0,
+    100.0,
+    "at 100 1/s the loop's time constant is 10 ms, ten steps at 1 ms; a stiffer one overshoots",
+);
+/// A speed limit, m/s.
+const SPEED_MPS: Bounds = Bounds::above(0.0, 5.0, "no industrial arm's tool moves faster");
+/// A velocity, m/s.
+const VELOCITY_MPS: Bounds = Bounds::symmetric(5.0, "no industrial arm's tool moves faster");
+/// A joint speed limit, rad/s.
+const JOINT_SPEED_RADPS: Bounds = Bounds::above(
+    0.0,
+    10.0,
+    "industrial arms' joints turn slower, a UR5e's at π rad/s",
+);
+/// A force set-point, N.
+const FORCE_N: Bounds = Bounds::symmetric(1000.0, "wrist F/T sensors measure less");
+/// The least force a predicate asks for, N.
+const THRESHOLD_N: Bounds = Bounds::closed(0.0, 1000.0, "wrist F/T sensors measure less");
+/// An admittance gain, (m/s)/N.
+const ADMITTANCE: Bounds = Bounds::above(
+    0.0,
+    0.01,
+    "twenty times the gain at which a stiff contact oscillates at a 1 ms step",
+);
+/// A stiffness, N/m.
+const STIFFNESS_NPM: Bounds =
+    Bounds::closed(0.0, 1e6, "as stiff as the arm pressing on a fixed table is");
+/// A distance tolerance, m.
+const TOLERANCE_M: Bounds = Bounds::above(0.0, 1.0, "");
+/// How long a condition must have held, s.
+const DWELL_SECS: Bounds = Bounds::closed(0.0, 3600.0, "an hour, the longest run");
+/// An opening of the gripper, m.
+const WIDTH_M: Bounds = Bounds::closed(0.0, 1.0, "no gripper opens wider");
+/// How far a held object may move in the hand, m.
+const SLIP_M: Bounds = Bounds::above(0.0, 1.0, "");
+/// A grip force, N.
+const GRIP_FORCE_N: Bounds = Bounds::above(0.0, 1000.0, "grippers squeeze with less");
 
 /// What an absent parameter means.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -81,7 +124,7 @@ impl ParamDef {
 
     const fn number(
         name: &'static str,
-        range: Range,
+        range: Bounds,
         default: f64,
         unit: &'static str,
         doc: &'static str,
@@ -221,14 +264,14 @@ pub struct SignalDef {
 
 const GAIN: ParamDef = ParamDef::number(
     "gain",
-    Range::Positive,
+    GAIN_PER_S,
     2.0,
     "1/s",
     "position gain: the commanded speed per metre of error",
 );
 const MAX_SPEED: ParamDef = ParamDef::number(
     "max_speed",
-    Range::Positive,
+    SPEED_MPS,
     0.1,
     "m/s",
     "speed limit of each axis",
@@ -255,7 +298,7 @@ pub static STRATEGIES: &[StrategyDef] = &[
         params: &[
             ParamDef::required(
                 "target",
-                ParamKind::Numbers(Some(3)),
+                ParamKind::Numbers(Some(3), COORDINATE_M),
                 "m",
                 "where the tool point goes, `[x, y, z]` in the world frame",
             ),
@@ -277,7 +320,7 @@ pub static STRATEGIES: &[StrategyDef] = &[
         params: &[
             ParamDef::required(
                 "delta",
-                ParamKind::Numbers(Some(3)),
+                ParamKind::Numbers(Some(3), COORDINATE_M),
                 "m",
                 "how far the tool point goes from where the servo started, `[dx, dy, dz]` in `frame`",
             ),
@@ -316,20 +359,20 @@ pub static STRATEGIES: &[StrategyDef] = &[
         params: &[
             ParamDef::required(
                 "target",
-                ParamKind::Numbers(None),
+                ParamKind::Numbers(None, JOINT_POSITION),
                 "rad",
                 "the joints' goal positions, in the URDF's joint order",
             ),
             ParamDef::number(
                 "speed",
-                Range::Positive,
+                JOINT_SPEED_RADPS,
                 0.5,
                 "rad/s",
                 "speed limit of each joint",
             ),
             ParamDef::number(
                 "gain",
-                Range::Positive,
+                GAIN_PER_S,
                 3.0,
                 "1/s",
                 "position gain: the commanded speed per radian of error",
@@ -344,13 +387,13 @@ pub static STRATEGIES: &[StrategyDef] = &[
         params: &[
             ParamDef::required(
                 "width",
-                ParamKind::Number(Range::NonNegative),
+                ParamKind::Number(WIDTH_M),
                 "m",
                 "the opening between the fingers",
             ),
             ParamDef::number(
                 "force",
-                Range::Positive,
+                GRIP_FORCE_N,
                 20.0,
                 "N",
                 "the most the fingers squeeze with",
@@ -361,8 +404,7 @@ pub static STRATEGIES: &[StrategyDef] = &[
     },
 ];
 
-const LAW_MAX_SPEED: ParamDef =
-    ParamDef::number("max_speed", Range::Positive, 0.1, "m/s", "speed limit");
+const LAW_MAX_SPEED: ParamDef = ParamDef::number("max_speed", SPEED_MPS, 0.1, "m/s", "speed limit");
 
 /// In this order in messages: "use force(...), velocity(...), … or hold".
 pub static LAWS: &[LawDef] = &[
@@ -372,32 +414,32 @@ pub static LAWS: &[LawDef] = &[
         params: &[
             ParamDef::required(
                 "set",
-                ParamKind::Number(Range::Finite),
+                ParamKind::Number(FORCE_N),
                 "N",
                 "the set-point `f_d`: the force the tool applies along the axis (`set = -10` on z presses down with 10 N)",
             ),
             ParamDef::number(
                 "q",
-                Range::Positive,
+                ADMITTANCE,
                 2e-4,
                 "(m/s)/N",
                 "admittance gain; above about 5e-4 a stiff contact oscillates at a 1 ms step",
             ),
             ParamDef::number(
                 "k",
-                Range::NonNegative,
+                STIFFNESS_NPM,
                 0.0,
                 "N/m",
                 "stiffness toward the start position plus `offset`",
             ),
             ParamDef::number(
                 "offset",
-                Range::Finite,
+                COORDINATE_M,
                 0.0,
                 "m",
                 "where the stiffness pulls, from the start position",
             ),
-            ParamDef::number("max_speed", Range::Positive, 0.05, "m/s", "speed limit"),
+            ParamDef::number("max_speed", SPEED_MPS, 0.05, "m/s", "speed limit"),
         ],
         bare: false,
         doc: "force compliance `u = q(kΔr − (f − set))`: `f` is the force the tool applies along the axis, `Δr` the offset from the start position plus `offset`",
@@ -407,7 +449,7 @@ pub static LAWS: &[LawDef] = &[
         id: LawId::Velocity,
         params: &[ParamDef::required(
             "v",
-            ParamKind::Number(Range::Finite),
+            ParamKind::Number(VELOCITY_MPS),
             "m/s",
             "the velocity",
         )],
@@ -420,7 +462,7 @@ pub static LAWS: &[LawDef] = &[
         params: &[
             ParamDef::required(
                 "target",
-                ParamKind::Number(Range::Finite),
+                ParamKind::Number(COORDINATE_M),
                 "m",
                 "the coordinate to reach",
             ),
@@ -436,7 +478,7 @@ pub static LAWS: &[LawDef] = &[
         params: &[
             ParamDef::required(
                 "target",
-                ParamKind::Number(Range::Finite),
+                ParamKind::Number(COORDINATE_M),
                 "m",
                 "how far from the start position",
             ),
@@ -477,11 +519,11 @@ pub static PREDICATES: &[PredicateDef] = &[
         params: &[
             ParamDef::required(
                 "target",
-                ParamKind::Numbers(Some(3)),
+                ParamKind::Numbers(Some(3), COORDINATE_M),
                 "m",
                 "the point, `[x, y, z]` in the world frame",
             ),
-            ParamDef::number("tol", Range::Positive, 0.005, "m", "how close"),
+            ParamDef::number("tol", TOLERANCE_M, 0.005, "m", "how close"),
         ],
         bare: false,
         infix: false,
@@ -494,10 +536,10 @@ pub static PREDICATES: &[PredicateDef] = &[
         aliases: &[],
         params: &[
             OBJECT,
-            ParamDef::number("force", Range::Finite, 1.0, "N", "the least normal force"),
+            ParamDef::number("force", THRESHOLD_N, 1.0, "N", "the least normal force"),
             ParamDef::number(
                 "dwell",
-                Range::Finite,
+                DWELL_SECS,
                 0.0,
                 "s",
                 "how long the force must have held",
@@ -541,14 +583,14 @@ pub static PREDICATES: &[PredicateDef] = &[
             OBJECT,
             ParamDef::number(
                 "force",
-                Range::Finite,
+                THRESHOLD_N,
                 2.0,
                 "N",
                 "the least normal force of each finger",
             ),
             ParamDef::number(
                 "slip",
-                Range::Positive,
+                SLIP_M,
                 DEFAULT_MAX_SLIP_M,
                 "m",
                 "how far `OBJ` may move in the hand (a grasped peg rocks about 0.2 mm when the arm starts; one that slides in the fingers goes further)",
@@ -817,14 +859,8 @@ mod tests {
         for (of, p) in all_params() {
             match (p.kind, p.default) {
                 (ParamKind::Number(range), ParamDefault::Number(d)) => {
-                    let ok = d.is_finite()
-                        && match range {
-                            Range::Finite => true,
-                            Range::Positive => d > 0.0,
-                            Range::NonNegative => d >= 0.0,
-                        };
                     assert!(
-                        ok,
+                        range.contains(d),
                         "the default of `{}` of `{of}` is outside its range",
                         p.name
                     );
