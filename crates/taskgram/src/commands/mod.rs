@@ -1,8 +1,8 @@
 //! One module per subcommand.
 
 pub mod analyse;
-pub mod bench;
 pub mod check;
+pub mod explain;
 pub mod run;
 pub mod test;
 pub mod trace;
