@@ -62,7 +62,7 @@ pub enum RunEnd {
         task: Option<String>,
         after_secs: f64,
     },
-    /// The simulation diverged (NaN or runaway velocities).
+    /// The simulation diverged (NaN or runaway velocities), or rapier panicked in a step.
     Diverged { message: String },
     /// Stopped from outside (Ctrl-C).
     Interrupted,
@@ -206,7 +206,7 @@ impl<'s> Run<'s> {
     /// end once the run has ended; further calls do nothing.
     pub fn tick(&mut self, recorder: &mut dyn Recorder) -> Option<&RunEnd> {
         if self.end.is_none() {
-            self.end = self.tick_inner(recorder, &mut Sim::step);
+            self.end = self.tick_inner(recorder, &mut Sim::try_step);
         }
         self.end.as_ref()
     }
@@ -220,7 +220,10 @@ impl<'s> Run<'s> {
         step: &mut dyn FnMut(&mut Sim),
     ) -> Option<&RunEnd> {
         if self.end.is_none() {
-            self.end = self.tick_inner(recorder, step);
+            self.end = self.tick_inner(recorder, &mut |sim| {
+                step(sim);
+                Ok(())
+            });
         }
         self.end.as_ref()
     }
@@ -228,7 +231,7 @@ impl<'s> Run<'s> {
     fn tick_inner(
         &mut self,
         recorder: &mut dyn Recorder,
-        step: &mut dyn FnMut(&mut Sim),
+        step: &mut dyn FnMut(&mut Sim) -> Result<(), SimError>,
     ) -> Option<RunEnd> {
         self.publish_events(recorder);
         if let Some(end) = self.decided().or_else(|| self.time_limit()) {
@@ -248,7 +251,13 @@ impl<'s> Run<'s> {
             return Some(RunEnd::SimError(e.to_string()));
         }
         self.faults.disturb(&mut self.sim);
-        step(&mut self.sim);
+        // A panic inside rapier ends the run as divergence does: aborted, with the message,
+        // the recording finalized by `finish`.
+        if let Err(e) = step(&mut self.sim) {
+            return Some(RunEnd::Diverged {
+                message: e.to_string(),
+            });
+        }
         self.sensed = Sensed::read(&self.sim);
         if let Some(message) = divergence::diverged(&self.sensed, &self.sim) {
             return Some(RunEnd::Diverged { message });

@@ -161,6 +161,19 @@ pub enum SimError {
         /// What is wrong with it.
         message: String,
     },
+    /// Rapier panicked inside a step (see [`crate::Sim::try_step`]): the world is lost, the
+    /// run ends here.
+    #[error(
+        "the physics engine failed at tick {tick} (t = {time_secs:.3} s): rapier panicked: {message}"
+    )]
+    PhysicsPanic {
+        /// The tick the failed step would have ended.
+        tick: u64,
+        /// Its simulated time, s.
+        time_secs: f64,
+        /// Rapier's panic message and the place in its source.
+        message: String,
+    },
     /// A gripper command was given to a robot without a gripper.
     #[error("the robot has no gripper (no prismatic joint beyond the F/T sensor)")]
     NoGripper,

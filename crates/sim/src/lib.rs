@@ -101,6 +101,7 @@ mod control;
 mod convert;
 mod error;
 mod geometry;
+mod guard;
 pub mod kinematics;
 mod robot;
 mod sensing;

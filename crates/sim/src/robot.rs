@@ -480,3 +480,50 @@ impl Sim {
     }
 }
 
+#[cfg(test)]
+mod tests {
+    use super::set_initial_configuration;
+    use crate::{Sim, SimError, WorldSpec};
+    use std::path::Path;
+
+    /// The issue's `initial_joints = [0.0, -1.68, -1e308, …]`, with the range check of
+    /// `initial_within_limits` bypassed: the configuration is set the way loading sets it.
+    fn arm_started_at_minus_1e308() -> Sim {
+        let spec = WorldSpec::ur5e_probe_over_table();
+        let mut sim = Sim::new(&spec, Path::new(".")).expect("the bundled world loads");
+        let mut q = sim.joint_positions();
+        q[2] = -1e308;
+        let handle = sim.robot.joint_handle;
+        set_initial_configuration(&mut sim.world, handle, &mut sim.robot.joints, &q)
+            .expect("the multibody is there");
+        sim
+    }
+
+    #[test]
+    fn the_absurd_start_still_panics_rapier_unguarded() {
+        // The regression case is real: without the guard, rapier's first step panics.
+        let mut sim = arm_started_at_minus_1e308();
+        let stepped = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| sim.step()));
+        assert!(stepped.is_err(), "rapier no longer panics on this input");
+    }
+
+    #[test]
+    fn a_panic_inside_rapier_is_an_error_of_the_step_and_the_world_stops() {
+        let mut sim = arm_started_at_minus_1e308();
+        let err = sim.try_step().expect_err("rapier panics on the first step");
+        let SimError::PhysicsPanic { tick, message, .. } = &err else {
+            panic!("not a physics panic: {err}");
+        };
+        assert_eq!(*tick, 1);
+        assert!(message.contains(" (at "), "no source place: {message}");
+        assert!(
+            err.to_string()
+                .starts_with("the physics engine failed at tick 1")
+        );
+        // The world is lost: no further step, the same error again, time stands still.
+        assert_eq!(sim.tick(), 0);
+        let again = sim.try_step().expect_err("still failed");
+        assert_eq!(again.to_string(), err.to_string());
+        assert_eq!(sim.tick(), 0);
+    }
+}

@@ -17,6 +17,7 @@ use rapier3d::pipeline::PhysicsWorld;
 use crate::control::Controller;
 use crate::convert::{f32_of, pose_to_na, vec_from_na};
 use crate::error::{SimError, invalid};
+use crate::guard;
 use crate::robot::RobotModel;
 use crate::sensing::Sensors;
 use crate::spec::{DEFAULT_SOLVER_ITERATIONS, WorldSpec};
@@ -38,6 +39,8 @@ pub struct Sim {
     pub(crate) sensors: Sensors,
     /// The push on the tool point during the next step ([`Sim::apply_tool_force`]).
     pub(crate) tool_force_world_n: Vector3<f64>,
+    /// Set when rapier panicked inside a step ([`Sim::try_step`]): the world is lost.
+    pub(crate) failure: Option<(u64, String)>,
 }
 
 impl std::fmt::Debug for Sim {
@@ -92,6 +95,7 @@ impl Sim {
             control: Controller::new(joint_count),
             sensors: Sensors::new(&spec.sensor, spec.dt_secs),
             tool_force_world_n: Vector3::zeros(),
+            failure: None,
         };
         sim.set_gravity_compensation(true);
         for object in &spec.objects {
@@ -104,10 +108,38 @@ impl Sim {
     // ----- time -----
 
     /// Advances the world by one fixed step, then updates every sensor reading.
+    ///
+    /// A panic inside rapier propagates; [`Sim::try_step`] is the guarded step a run uses.
     pub fn step(&mut self) {
         self.before_physics();
         self.world.step();
         self.after_physics();
+    }
+
+    /// [`Sim::step`] with a guard around rapier's step: a panic inside the physics engine is
+    /// caught (nothing printed) and returned as [`SimError::PhysicsPanic`]. The world is then
+    /// in an unknown state: the tick does not advance, and every later call returns the same
+    /// error without stepping. Readings stay those of the last good step.
+    pub fn try_step(&mut self) -> Result<(), SimError> {
+        if self.failure.is_none() {
+            self.before_physics();
+            let world = &mut self.world;
+            match guard::guarded(|| world.step()) {
+                Ok(()) => {
+                    self.after_physics();
+                    return Ok(());
+                }
+                Err(message) => self.failure = Some((self.tick + 1, message)),
+            }
+        }
+        let (tick, message) = self.failure.clone().unwrap_or_default();
+        #[allow(clippy::cast_precision_loss)]
+        let time_secs = tick as f64 * self.dt_secs;
+        Err(SimError::PhysicsPanic {
+            tick,
+            time_secs,
+            message,
+        })
     }
 
     /// The part of a step before rapier's: the servo update and the push on the tool.
