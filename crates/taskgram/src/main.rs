@@ -99,7 +99,8 @@ Exit status: 0 member, 1 not a member, 2 bad input."
 taskgram run scenarios/paper-fig1/nominal.toml --mcap run.mcap --rrd run.rrd\n  \
 taskgram run scenarios/paper-fig1/nominal.toml --mcap run.mcap --log-every 1   # every 1 ms tick\n\n\
 Open run.rrd with the rerun viewer (pip install rerun-sdk==0.36.3; `rerun run.rrd`), run.mcap with Foxglove.\n\
-Ctrl-C stops the run cleanly: the recordings are closed and the partial result printed.\n\n\
+Ctrl-C stops the run cleanly: the recordings are closed and the partial result printed.\n\
+A run still going after 2 s shows its simulated time and real-time factor on stderr (on a terminal).\n\n\
 Exit status: 0 when the trace is a member, matches the expectation and every recording was written in full; 1 otherwise; 2 bad input."
     )]
     Run {
@@ -346,7 +347,9 @@ fn run(command: Command, color: bool) -> Result<i32, InputError> {
                 stop: Some(stop),
                 keep_samples: false,
             };
-            let finished = run_cmd::execute(&sc, sim, &mut recorder, &opts);
+            let progress = std::io::stderr().is_terminal();
+            let finished =
+                run_cmd::execute_showing_progress(&sc, sim, &mut recorder, &opts, progress);
             run_cmd::print(&sc, &finished, format, &mut out).map_err(io)?;
             out.flush().map_err(io)?;
             if let Some(e) = &finished.report.recording_error {

@@ -1,12 +1,13 @@
 //! `taskgram run SCENARIO`: run a scenario headless on the simulated arm.
 
 use crate::Format;
+use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use std::io::{self, Write};
 use std::path::PathBuf;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 use taskgram_exec::Sim;
-use taskgram_exec::{RunOptions, RunReport, Scenario, TraceEvent};
+use taskgram_exec::{Run, RunOptions, RunReport, Scenario, TraceEvent};
 use taskgram_record::{EventRecord, Fanout, McapRecorder, Recorder, RerunRecorder};
 
 #[derive(Debug, Clone)]
@@ -49,12 +50,68 @@ pub fn execute(
     recorder: &mut dyn Recorder,
     opts: &RunOptions,
 ) -> Finished {
+    execute_showing_progress(scenario, sim, recorder, opts, false)
+}
+
+/// How long a run is silent before its progress shows.
+const PROGRESS_AFTER: Duration = Duration::from_secs(2);
+/// Control ticks between two looks at the wall clock (0.2 s simulated at the default step).
+const PROGRESS_EVERY_TICKS: u64 = 200;
+
+/// [`execute`], and with `progress` (`taskgram run` when stderr is a terminal) a run still
+/// going after [`PROGRESS_AFTER`] shows on stderr its simulated time against `max_sim_secs`
+/// and its real-time factor. The wall clock is read for that display only: the run is the
+/// same tick for tick.
+pub fn execute_showing_progress(
+    scenario: &Scenario,
+    sim: Sim,
+    recorder: &mut dyn Recorder,
+    opts: &RunOptions,
+    progress: bool,
+) -> Finished {
     let start = Instant::now();
-    let report = taskgram_exec::run_with_sim(scenario, sim, recorder, opts);
+    let mut run = Run::start(scenario, sim, recorder, opts.clone());
+    let mut bar: Option<ProgressBar> = None;
+    while run.tick(recorder).is_none() {
+        let sim = run.sim();
+        if !progress || !sim.tick().is_multiple_of(PROGRESS_EVERY_TICKS) {
+            continue;
+        }
+        let wall = start.elapsed();
+        if wall < PROGRESS_AFTER {
+            continue;
+        }
+        let max_secs = scenario.file.run.max_sim_secs;
+        let bar = bar.get_or_insert_with(|| progress_bar(max_secs));
+        bar.set_position(millis(sim.time_secs()));
+        bar.set_message(format!(
+            "{:.1} of at most {max_secs} s simulated, {:.1}× real time",
+            sim.time_secs(),
+            sim.time_secs() / wall.as_secs_f64()
+        ));
+    }
+    if let Some(bar) = bar {
+        bar.finish_and_clear();
+    }
+    let report = run.finish(recorder);
     Finished {
         report,
         wall_secs: start.elapsed().as_secs_f64(),
     }
+}
+
+#[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)] // display only
+fn millis(secs: f64) -> u64 {
+    (secs * 1000.0).max(0.0) as u64
+}
+
+fn progress_bar(max_secs: f64) -> ProgressBar {
+    let bar = ProgressBar::new(millis(max_secs));
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:30} {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar
 }
 
 /// `taskgram run --format json` (`docs/schemas/run.schema.json`).
