@@ -98,10 +98,12 @@
 //! same spec and the same command sequence give bit-identical states on the same build and
 //! machine. (Across CPUs, rapier's `enhanced-determinism` feature would be needed.)
 
+pub mod bounds;
 mod control;
 mod convert;
 mod error;
 mod geometry;
+mod guard;
 pub mod kinematics;
 mod robot;
 mod sensing;
@@ -110,6 +112,7 @@ mod spec;
 mod urdf;
 mod world;
 
+pub use bounds::Bounds;
 pub use control::{
     CARTESIAN_GAIN_PER_S, LIMIT_MARGIN, MAX_CARTESIAN_ERROR, MAX_SERVO_LEAD, SERVO_DAMPING_RATIO,
     SERVO_FREQUENCY_HZ,
@@ -122,5 +125,5 @@ pub use sensing::{FingerContact, ToolContact, Wrench};
 pub use sim::{DYNAMIC_CONTACT_FREQUENCY_HZ, Sim};
 pub use spec::{
     DEFAULT_FRICTION, DEFAULT_SOLVER_ITERATIONS, InitialJoints, ObjectSpec, RobotSpec, SensorSpec,
-    ShapeSpec, UR5E_HOME_JOINTS, WorldSpec, bundled_robots_dir,
+    ShapeSpec, SpecProblem, UR5E_HOME_JOINTS, WorldSpec, bundled_robots_dir,
 };

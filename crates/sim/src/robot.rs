@@ -23,7 +23,7 @@ use rapier3d_urdf::{UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot};
 use crate::convert::{f32_of, iso_from_xyz_rpy, pose_from_na, pose_to_na, vec_from_na, vec_to_na};
 use crate::error::{SimError, invalid};
 use crate::sim::Sim;
-use crate::spec::{DEFAULT_FRICTION, InitialJoints, WorldSpec};
+use crate::spec::{DEFAULT_FRICTION, InitialJoints, ObjectSpec, WorldSpec};
 use crate::urdf;
 
 /// Reflected rotor inertia added to every joint, kg·m² (or kg). Real geared joints have it, and
@@ -254,6 +254,7 @@ impl RobotModel {
             joint_handle.ok_or_else(|| invalid("robot.urdf", "the robot has no movable joint"))?;
 
         let initial = initial_positions(&rs.initial_joints, &joints, &path)?;
+        let initial = initial_within_limits(&path, &joints, initial)?;
         set_initial_configuration(world, joint_handle, &mut joints, &initial)?;
 
         let robot_bodies: Vec<RigidBodyHandle> = handles.links.iter().map(|l| l.body).collect();
@@ -306,6 +307,43 @@ fn initial_positions(
         }
     };
     Ok(q)
+}
+
+/// The start configuration against the URDF: a value beyond a joint's limits is refused (rapier
+/// would start the servo from it and fail); a joint without limits (`continuous`) takes any
+/// angle, beyond half a turn modulo a turn (the same pose, in range of rapier's `f32`); a
+/// prismatic joint without limits stays within the world's extent.
+fn initial_within_limits(
+    path: &Path,
+    joints: &[ActuatedJoint],
+    mut initial: Vec<f64>,
+) -> Result<Vec<f64>, SimError> {
+    use std::f64::consts::{PI, TAU};
+    for (i, (joint, q)) in joints.iter().zip(&mut initial).enumerate() {
+        let unit = if joint.prismatic { "m" } else { "rad" };
+        let [lower, upper] = match joint.limits {
+            Some(limits) => limits,
+            None if !joint.prismatic => {
+                if !(-PI..=PI).contains(q) {
+                    *q = (*q + PI).rem_euclid(TAU) - PI;
+                }
+                continue;
+            }
+            None => [ObjectSpec::POSITION_M.min, ObjectSpec::POSITION_M.max],
+        };
+        if !(lower..=upper).contains(q) {
+            return Err(SimError::JointOutOfLimits {
+                path: path.to_path_buf(),
+                joint_name: joint.name.clone(),
+                index: i,
+                value: *q,
+                lower,
+                upper,
+                unit,
+            });
+        }
+    }
+    Ok(initial)
 }
 
 /// Numbers the joints' DOFs of the (now fixed-root) multibody, gives every joint its armature
@@ -458,5 +496,53 @@ impl Sim {
 
     pub(crate) fn link_pose(&self, frame: &LinkFrame) -> Isometry3<f64> {
         self.body_pose(frame.body) * frame.body_from_link
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::set_initial_configuration;
+    use crate::{Sim, SimError, WorldSpec};
+    use std::path::Path;
+
+    /// The issue's `initial_joints = [0.0, -1.68, -1e308, …]`, with the range check of
+    /// `initial_within_limits` bypassed: the configuration is set the way loading sets it.
+    fn arm_started_at_minus_1e308() -> Sim {
+        let spec = WorldSpec::ur5e_probe_over_table();
+        let mut sim = Sim::new(&spec, Path::new(".")).expect("the bundled world loads");
+        let mut q = sim.joint_positions();
+        q[2] = -1e308;
+        let handle = sim.robot.joint_handle;
+        set_initial_configuration(&mut sim.world, handle, &mut sim.robot.joints, &q)
+            .expect("the multibody is there");
+        sim
+    }
+
+    #[test]
+    fn the_absurd_start_still_panics_rapier_unguarded() {
+        // The regression case is real: without the guard, rapier's first step panics.
+        let mut sim = arm_started_at_minus_1e308();
+        let stepped = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| sim.step()));
+        assert!(stepped.is_err(), "rapier no longer panics on this input");
+    }
+
+    #[test]
+    fn a_panic_inside_rapier_is_an_error_of_the_step_and_the_world_stops() {
+        let mut sim = arm_started_at_minus_1e308();
+        let err = sim.try_step().expect_err("rapier panics on the first step");
+        let SimError::PhysicsPanic { tick, message, .. } = &err else {
+            panic!("not a physics panic: {err}");
+        };
+        assert_eq!(*tick, 1);
+        assert!(message.contains(" (at "), "no source place: {message}");
+        assert!(
+            err.to_string()
+                .starts_with("the physics engine failed at tick 1")
+        );
+        // The world is lost: no further step, the same error again, time stands still.
+        assert_eq!(sim.tick(), 0);
+        let again = sim.try_step().expect_err("still failed");
+        assert_eq!(again.to_string(), err.to_string());
+        assert_eq!(sim.tick(), 0);
     }
 }

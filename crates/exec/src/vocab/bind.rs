@@ -3,7 +3,7 @@
 //! every unknown, duplicate, surplus, missing or ill-typed argument a
 //! diagnostic with its place. The one "did you mean" hint lives here too.
 
-use super::table::{self, ParamDef, ParamDefault, ParamKind, Range};
+use super::table::{self, ParamDef, ParamDefault, ParamKind};
 use std::collections::HashMap;
 use taskgram_language::ast::{Arg, Call, Value};
 use taskgram_language::{Diagnostic, Span};
@@ -29,6 +29,13 @@ pub(crate) fn or_list(items: &[String]) -> String {
     }
 }
 
+/// The label under a number out of its bounds: `allowed: (0, 100] 1/s`.
+fn allowed(range: &table::Bounds, unit: &str) -> String {
+    format!("allowed: {} {unit}", range.interval())
+        .trim_end()
+        .to_string()
+}
+
 pub(crate) fn value_kind(v: &Value) -> &'static str {
     match v {
         Value::Number(..) => "a number",
@@ -47,8 +54,7 @@ pub(crate) struct Binder<'c> {
     /// How messages name the call: "`move_to`", "the `z` law".
     what: String,
     params: &'static [ParamDef],
-    /// Checks that report at the call once every argument has been read (a negative
-    /// number where the table says "zero or more").
+    /// Checks that report at the call once every argument has been read.
     after: Vec<Diagnostic>,
 }
 
@@ -167,36 +173,13 @@ impl<'c> Binder<'c> {
         };
         match &a.value {
             Value::Number(n, span) => {
-                let (n, span) = (*n, *span);
-                match range {
-                    Range::Finite | Range::Positive | Range::NonNegative => {
-                        let positive = range == Range::Positive;
-                        if !n.is_finite() || (positive && n <= 0.0) {
-                            let want = if positive {
-                                "a positive number"
-                            } else {
-                                "a finite number"
-                            };
-                            diags.push(Diagnostic::error(
-                                "E0313",
-                                span,
-                                format!("`{key}` of {} must be {want}, not {n}", self.what),
-                            ));
-                        }
-                        if range == Range::NonNegative && n < 0.0 {
-                            self.after.push(Diagnostic::error(
-                                "E0313",
-                                self.call.span,
-                                format!("`{key}` of {} must not be negative", self.what),
-                            ));
-                        }
-                    }
-                    Range::Within(_) | Range::PositiveAtMost(_) if !range.contains(n) => {
-                        diags.push(self.out_of_bounds(key, p, range, n, span));
-                    }
-                    Range::Within(_) | Range::PositiveAtMost(_) => {}
+                let subject = format!("`{key}` of {}", self.what);
+                if let Err(m) = range.check_subject(&subject, *n, p.unit) {
+                    let d =
+                        Diagnostic::error("E0313", *span, m).with_label(allowed(&range, p.unit));
+                    diags.push(degrees_note(d, &range, p, *n));
                 }
-                n
+                *n
             }
             v => {
                 diags.push(Diagnostic::error(
@@ -213,44 +196,11 @@ impl<'c> Binder<'c> {
         }
     }
 
-    /// A number outside a bounded range: an angle or a rate beyond what a rotation can mean,
-    /// most likely written in degrees.
-    fn out_of_bounds(
-        &self,
-        key: &str,
-        p: &ParamDef,
-        range: Range,
-        n: f64,
-        span: Span,
-    ) -> Diagnostic {
-        let unit = p.unit;
-        let (want, bound) = match range {
-            Range::Within(b) => (
-                format!("between −{} and {} {unit}", bounded(b), bounded(b)),
-                b,
-            ),
-            Range::PositiveAtMost(b) => (format!("positive and at most {} {unit}", bounded(b)), b),
-            _ => unreachable!("only bounded ranges are out of bounds"),
-        };
-        let d = Diagnostic::error(
-            "E0313",
-            span,
-            format!("`{key}` of {} must be {want}, not {n}", self.what),
-        );
-        if !n.is_finite() || !unit.starts_with("rad") || n.abs() <= bound {
-            return d;
-        }
-        let per_s = unit.strip_prefix("rad").unwrap_or("");
-        d.with_note(format!(
-            "rotation laws take radians ({unit}): {n}°{per_s} is {:.4} {unit}",
-            n.to_radians()
-        ))
-    }
-
     /// A list of numbers, of the table's length when it fixes one (padded or cut to it after
     /// an error, so the compiler can go on).
     pub(crate) fn numbers(&mut self, key: &str, diags: &mut Vec<Diagnostic>) -> Vec<f64> {
-        let ParamKind::Numbers(len) = self.param(key).kind else {
+        let p = self.param(key);
+        let ParamKind::Numbers(len, range) = p.kind else {
             panic!(
                 "`{key}` of {} is not a list in the vocabulary table",
                 self.what
@@ -263,9 +213,16 @@ impl<'c> Binder<'c> {
         match &a.value {
             Value::List(items, span) => {
                 let mut out = Vec::new();
+                let subject = format!("each of `{key}` of {}", self.what);
                 for it in items {
                     match it {
-                        Value::Number(n, _) if n.is_finite() => out.push(*n),
+                        Value::Number(n, span) => {
+                            if let Err(m) = range.check_subject(&subject, *n, p.unit) {
+                                let d = Diagnostic::error("E0313", *span, m);
+                                diags.push(d.with_label(allowed(&range, p.unit)));
+                            }
+                            out.push(*n);
+                        }
                         other => diags.push(Diagnostic::error(
                             "E0314",
                             other.span(),
@@ -371,11 +328,16 @@ pub(crate) fn frame_list() -> String {
     or_list(&names)
 }
 
-/// A bound as a user reads it: `π` for π.
-fn bounded(b: f64) -> String {
-    if b == std::f64::consts::PI {
-        "π".into()
-    } else {
-        b.to_string()
+/// A number of a rotation law beyond what a rotation can mean is most likely in degrees:
+/// the diagnostic says what it is in radians.
+fn degrees_note(d: Diagnostic, range: &table::Bounds, p: &ParamDef, n: f64) -> Diagnostic {
+    let unit = p.unit;
+    if !n.is_finite() || !unit.starts_with("rad") || n.abs() <= range.max {
+        return d;
     }
+    let per_s = unit.strip_prefix("rad").unwrap_or("");
+    d.with_note(format!(
+        "rotation laws take radians ({unit}): {n}°{per_s} is {:.4} {unit}",
+        n.to_radians()
+    ))
 }

@@ -14,8 +14,8 @@
 //! differs from its regenerated self.
 
 use super::table::{
-    FRAMES, FUNCTIONS, FrameId, LAWS, PREDICATES, ParamDef, ParamDefault, ParamKind, Range,
-    SIGNALS, STRATEGIES,
+    FRAMES, FUNCTIONS, FrameId, LAWS, PREDICATES, ParamDef, ParamDefault, ParamKind, SIGNALS,
+    STRATEGIES,
 };
 use std::fmt::Write;
 
@@ -239,13 +239,9 @@ fn arguments(params: &[ParamDef]) -> String {
 
 fn takes(kind: ParamKind) -> String {
     match kind {
-        ParamKind::Number(Range::Finite) => "a number".into(),
-        ParamKind::Number(Range::Positive) => "a number > 0".into(),
-        ParamKind::Number(Range::NonNegative) => "a number ≥ 0".into(),
-        ParamKind::Number(Range::Within(b)) => format!("a number in [−{0}, {0}]", bound(b)),
-        ParamKind::Number(Range::PositiveAtMost(b)) => format!("a number in (0, {}]", bound(b)),
-        ParamKind::Numbers(Some(n)) => format!("{n} numbers"),
-        ParamKind::Numbers(None) => "a list of numbers".into(),
+        ParamKind::Number(b) => format!("a number in {}", b.interval()),
+        ParamKind::Numbers(Some(n), b) => format!("{n} numbers in {}", b.interval()),
+        ParamKind::Numbers(None, b) => format!("a list of numbers in {}", b.interval()),
         ParamKind::Object => "an object".into(),
         ParamKind::Frame => {
             let names: Vec<String> = FRAMES
@@ -294,15 +290,6 @@ fn default(d: ParamDefault) -> String {
         ParamDefault::Absent => "none".to_string(),
         ParamDefault::Number(x) => number(x),
         ParamDefault::Name(n) => code(n),
-    }
-}
-
-/// A range's bound as users read it: `π` for π.
-fn bound(b: f64) -> String {
-    if b == std::f64::consts::PI {
-        "π".into()
-    } else {
-        number(b)
     }
 }
 

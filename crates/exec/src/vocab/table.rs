@@ -13,14 +13,16 @@
 
 use super::ir::{DEFAULT_MAX_SLIP_M, Signal};
 use std::f64::consts::PI;
+pub use taskgram_sim::Bounds;
+use taskgram_sim::ObjectSpec;
 
 /// What a parameter takes.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ParamKind {
-    /// A number within the range.
-    Number(Range),
-    /// A list of finite numbers: exactly that many when `Some`.
-    Numbers(Option<usize>),
+    /// A number within the bounds.
+    Number(Bounds),
+    /// A list of numbers, each within the bounds: exactly that many when `Some`.
+    Numbers(Option<usize>, Bounds),
     /// The name of an object of the world (a name or a string).
     Object,
     /// A task frame: the name of a row of [`FRAMES`].
@@ -31,34 +33,96 @@ pub enum ParamKind {
     Value,
 }
 
-/// The numbers a [`ParamKind::Number`] accepts; every one must be finite.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Range {
-    Finite,
-    /// Greater than zero.
-    Positive,
-    /// Zero or more.
-    NonNegative,
-    /// At most this far from zero, either way: an angle in radians (a number in degrees is
-    /// outside it) or an angular velocity.
-    Within(f64),
-    /// Greater than zero and at most this: a speed limit in rad/s.
-    PositiveAtMost(f64),
-}
+// The bounds of the numbers a program gives the servos and predicates: finite, and short of
+// what no arm, sensor or gripper does (a typo such as `gain = 3e5` or `set = -1e308` is an
+// error with the range, not a run that diverges).
 
-impl Range {
-    /// Whether `x` is in the range.
-    pub fn contains(self, x: f64) -> bool {
-        x.is_finite()
-            && match self {
-                Range::Finite => true,
-                Range::Positive => x > 0.0,
-                Range::NonNegative => x >= 0.0,
-                Range::Within(b) => x.abs() <= b,
-                Range::PositiveAtMost(b) => x > 0.0 && x <= b,
-            }
-    }
-}
+/// A place or a displacement, m: within the simulated world.
+const COORDINATE_M: Bounds = ObjectSpec::POSITION_M;
+/// A joint position, rad (or m for a prismatic joint).
+const JOINT_POSITION: Bounds = Bounds::symmetric(
+    20.0,
+    "more than three turns either way is beyond any arm's joints",
+);
+/// A position gain, 1/s.
+const GAIN_PER_S: Bounds = Bounds::above(
+    0.0,
+    100.0,
+    "at 100 1/s the loop's time constant is 10 ms, ten steps at 1 ms; a stiffer one overshoots",
+);
+/// A speed limit, m/s.
+const SPEED_MPS: Bounds = Bounds::above(0.0, 5.0, "no industrial arm's tool moves faster");
+/// A velocity, m/s.
+const VELOCITY_MPS: Bounds = Bounds::symmetric(5.0, "no industrial arm's tool moves faster");
+/// A joint speed limit, rad/s.
+const JOINT_SPEED_RADPS: Bounds = Bounds::above(
+    0.0,
+    10.0,
+    "industrial arms' joints turn slower, a UR5e's at π rad/s",
+);
+/// A force set-point, N.
+const FORCE_N: Bounds = Bounds::symmetric(1000.0, "wrist F/T sensors measure less");
+/// The least force a predicate asks for, N.
+const THRESHOLD_N: Bounds = Bounds::closed(0.0, 1000.0, "wrist F/T sensors measure less");
+/// An admittance gain, (m/s)/N.
+const ADMITTANCE: Bounds = Bounds::above(
+    0.0,
+    0.01,
+    "twenty times the gain at which a stiff contact oscillates at a 1 ms step",
+);
+/// A stiffness, N/m.
+const STIFFNESS_NPM: Bounds =
+    Bounds::closed(0.0, 1e6, "as stiff as the arm pressing on a fixed table is");
+/// A distance tolerance, m.
+const TOLERANCE_M: Bounds = Bounds::above(0.0, 1.0, "");
+/// How long a condition must have held, s.
+const DWELL_SECS: Bounds = Bounds::closed(0.0, 3600.0, "an hour, the longest run");
+/// An opening of the gripper, m.
+const WIDTH_M: Bounds = Bounds::closed(0.0, 1.0, "no gripper opens wider");
+/// How far a held object may move in the hand, m.
+const SLIP_M: Bounds = Bounds::above(0.0, 1.0, "");
+/// A grip force, N.
+const GRIP_FORCE_N: Bounds = Bounds::above(0.0, 1000.0, "grippers squeeze with less");
+/// A rotation's angle, rad: at most half a turn either way.
+const ROTATION_RAD: Bounds = Bounds::symmetric(
+    MAX_ROTATION_RAD,
+    "a rotation vector's angle is at most half a turn; a larger number is most likely in degrees",
+);
+/// An angular velocity, rad/s.
+const ROTATION_RATE_RADPS: Bounds = Bounds::symmetric(
+    MAX_ROTATION_SPEED_RADPS,
+    "half a turn a second, as fast as the bundled arm's wrist joints go; a larger number is most likely in degrees per second",
+);
+/// A rotation's rate limit, rad/s.
+const ROTATION_SPEED_RADPS: Bounds = Bounds::above(
+    0.0,
+    MAX_ROTATION_SPEED_RADPS,
+    "half a turn a second, as fast as the bundled arm's wrist joints go; a larger number is most likely in degrees per second",
+);
+/// A torque set-point, N·m.
+const TORQUE_NM: Bounds = Bounds::symmetric(100.0, "wrist F/T sensors measure less");
+/// A torque law's admittance gain, (rad/s)/(N·m).
+const TORQUE_ADMITTANCE: Bounds = Bounds::above(
+    0.0,
+    2.0,
+    "twenty times the default; a stiffer loop oscillates against a stiff contact at a 1 ms step",
+);
+/// A rotational stiffness, N·m/rad.
+const ROT_STIFFNESS_NMPRAD: Bounds = Bounds::closed(0.0, 1e4, "stiffer than the arm's own wrist");
+/// A damping, N·s/m: `force`'s `q` is `1/damping`, at most 0.01 (m/s)/N.
+const DAMPING_NSPM: Bounds = Bounds::closed(
+    100.0,
+    1e9,
+    "`force`'s `q = 1/damping` is at most 0.01 (m/s)/N",
+);
+/// A rotational damping, N·m·s/rad: a torque law's `q = 1/damping` is at most 2 (rad/s)/(N·m).
+const ROT_DAMPING: Bounds = Bounds::closed(
+    0.5,
+    1e9,
+    "a torque law's `q = 1/damping` is at most 2 (rad/s)/(N·m)",
+);
+/// An angle tolerance, rad.
+const ANGLE_TOL_RAD: Bounds = Bounds::above(0.0, PI, "");
 
 /// What an absent parameter means.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -101,7 +165,7 @@ impl ParamDef {
 
     const fn number(
         name: &'static str,
-        range: Range,
+        range: Bounds,
         default: f64,
         unit: &'static str,
         doc: &'static str,
@@ -257,14 +321,14 @@ pub struct SignalDef {
 
 const GAIN: ParamDef = ParamDef::number(
     "gain",
-    Range::Positive,
+    GAIN_PER_S,
     2.0,
     "1/s",
     "position gain: the commanded speed per metre of error",
 );
 const MAX_SPEED: ParamDef = ParamDef::number(
     "max_speed",
-    Range::Positive,
+    SPEED_MPS,
     0.1,
     "m/s",
     "speed limit of each axis",
@@ -291,7 +355,7 @@ pub static STRATEGIES: &[StrategyDef] = &[
         params: &[
             ParamDef::required(
                 "target",
-                ParamKind::Numbers(Some(3)),
+                ParamKind::Numbers(Some(3), COORDINATE_M),
                 "m",
                 "where the tool point goes, `[x, y, z]` in the world frame",
             ),
@@ -313,7 +377,7 @@ pub static STRATEGIES: &[StrategyDef] = &[
         params: &[
             ParamDef::required(
                 "delta",
-                ParamKind::Numbers(Some(3)),
+                ParamKind::Numbers(Some(3), COORDINATE_M),
                 "m",
                 "how far the tool point goes from where the servo started, `[dx, dy, dz]` in `frame`",
             ),
@@ -352,20 +416,20 @@ pub static STRATEGIES: &[StrategyDef] = &[
         params: &[
             ParamDef::required(
                 "target",
-                ParamKind::Numbers(None),
+                ParamKind::Numbers(None, JOINT_POSITION),
                 "rad",
                 "the joints' goal positions, in the URDF's joint order",
             ),
             ParamDef::number(
                 "speed",
-                Range::Positive,
+                JOINT_SPEED_RADPS,
                 0.5,
                 "rad/s",
                 "speed limit of each joint",
             ),
             ParamDef::number(
                 "gain",
-                Range::Positive,
+                GAIN_PER_S,
                 3.0,
                 "1/s",
                 "position gain: the commanded speed per radian of error",
@@ -380,13 +444,13 @@ pub static STRATEGIES: &[StrategyDef] = &[
         params: &[
             ParamDef::required(
                 "width",
-                ParamKind::Number(Range::NonNegative),
+                ParamKind::Number(WIDTH_M),
                 "m",
                 "the opening between the fingers",
             ),
             ParamDef::number(
                 "force",
-                Range::Positive,
+                GRIP_FORCE_N,
                 20.0,
                 "N",
                 "the most the fingers squeeze with",
@@ -397,8 +461,7 @@ pub static STRATEGIES: &[StrategyDef] = &[
     },
 ];
 
-const LAW_MAX_SPEED: ParamDef =
-    ParamDef::number("max_speed", Range::Positive, 0.1, "m/s", "speed limit");
+const LAW_MAX_SPEED: ParamDef = ParamDef::number("max_speed", SPEED_MPS, 0.1, "m/s", "speed limit");
 
 /// The fastest a rotation law may turn the tool, rad/s: half a turn a second, as fast as the
 /// bundled arm's wrist joints go. A larger number in a rotation law is most likely in degrees
@@ -418,37 +481,37 @@ pub const TORQUE_Q: f64 = 0.1;
 
 const ROT_GAIN: ParamDef = ParamDef::number(
     "gain",
-    Range::Positive,
+    GAIN_PER_S,
     2.0,
     "1/s",
     "position gain: the commanded rate per radian of error",
 );
 const ROT_MAX_SPEED: ParamDef = ParamDef::number(
     "max_speed",
-    Range::PositiveAtMost(MAX_ROTATION_SPEED_RADPS),
+    ROTATION_SPEED_RADPS,
     0.5,
     "rad/s",
     "rate limit",
 );
 const FORCE_MAX_SPEED: ParamDef =
-    ParamDef::number("max_speed", Range::Positive, 0.05, "m/s", "speed limit");
+    ParamDef::number("max_speed", SPEED_MPS, 0.05, "m/s", "speed limit");
 const TORQUE_MAX_SPEED: ParamDef = ParamDef::number(
     "max_speed",
-    Range::PositiveAtMost(MAX_ROTATION_SPEED_RADPS),
+    ROTATION_SPEED_RADPS,
     0.3,
     "rad/s",
     "rate limit",
 );
 const FORCE_OFFSET: ParamDef = ParamDef::number(
     "offset",
-    Range::Finite,
+    COORDINATE_M,
     0.0,
     "m",
     "where the stiffness pulls, from the start position",
 );
 const TORQUE_OFFSET: ParamDef = ParamDef::number(
     "offset",
-    Range::Within(MAX_ROTATION_RAD),
+    ROTATION_RAD,
     0.0,
     "rad",
     "where the stiffness pulls, from the start orientation",
@@ -462,20 +525,20 @@ pub static LAWS: &[LawDef] = &[
         params: &[
             ParamDef::required(
                 "set",
-                ParamKind::Number(Range::Finite),
+                ParamKind::Number(FORCE_N),
                 "N",
                 "the set-point `f_d`: the force the tool applies along the axis (`set = -10` on z presses down with 10 N)",
             ),
             ParamDef::number(
                 "q",
-                Range::Positive,
+                ADMITTANCE,
                 FORCE_Q,
                 "(m/s)/N",
                 "admittance gain; above about 5e-4 a stiff contact oscillates at a 1 ms step",
             ),
             ParamDef::number(
                 "k",
-                Range::NonNegative,
+                STIFFNESS_NPM,
                 0.0,
                 "N/m",
                 "stiffness toward the start position plus `offset`",
@@ -486,20 +549,20 @@ pub static LAWS: &[LawDef] = &[
         rotation: &[
             ParamDef::required(
                 "set",
-                ParamKind::Number(Range::Finite),
+                ParamKind::Number(TORQUE_NM),
                 "N·m",
                 "the set-point `τ_d`: the torque the tool applies about the axis, at the tool point (`rz = force(0.5)` turns the tool about z until it meets 0.5 N·m)",
             ),
             ParamDef::number(
                 "q",
-                Range::Positive,
+                TORQUE_ADMITTANCE,
                 TORQUE_Q,
                 "(rad/s)/(N·m)",
                 "admittance gain",
             ),
             ParamDef::number(
                 "k",
-                Range::NonNegative,
+                ROT_STIFFNESS_NMPRAD,
                 0.0,
                 "N·m/rad",
                 "rotational stiffness toward the start orientation plus `offset`",
@@ -516,20 +579,20 @@ pub static LAWS: &[LawDef] = &[
         params: &[
             ParamDef::required(
                 "stiffness",
-                ParamKind::Number(Range::NonNegative),
+                ParamKind::Number(STIFFNESS_NPM),
                 "N/m",
                 "the spring `K` toward the start position plus `offset` (0: a pure damper)",
             ),
             ParamDef::number(
                 "damping",
-                Range::Positive,
+                DAMPING_NSPM,
                 1.0 / FORCE_Q,
                 "N·s/m",
                 "the damper `B`: `force`'s `q` is `1/B`",
             ),
             ParamDef::number(
                 "set",
-                Range::Finite,
+                FORCE_N,
                 0.0,
                 "N",
                 "the force the tool applies at rest where the spring is relaxed",
@@ -540,20 +603,20 @@ pub static LAWS: &[LawDef] = &[
         rotation: &[
             ParamDef::required(
                 "stiffness",
-                ParamKind::Number(Range::NonNegative),
+                ParamKind::Number(ROT_STIFFNESS_NMPRAD),
                 "N·m/rad",
                 "the rotational spring toward the start orientation plus `offset`",
             ),
             ParamDef::number(
                 "damping",
-                Range::Positive,
+                ROT_DAMPING,
                 1.0 / TORQUE_Q,
                 "N·m·s/rad",
                 "the rotational damper: `force`'s `q` is `1/damping`",
             ),
             ParamDef::number(
                 "set",
-                Range::Finite,
+                TORQUE_NM,
                 0.0,
                 "N·m",
                 "the torque the tool applies at rest where the spring is relaxed",
@@ -569,13 +632,13 @@ pub static LAWS: &[LawDef] = &[
         id: LawId::Velocity,
         params: &[ParamDef::required(
             "v",
-            ParamKind::Number(Range::Finite),
+            ParamKind::Number(VELOCITY_MPS),
             "m/s",
             "the velocity",
         )],
         rotation: &[ParamDef::required(
             "v",
-            ParamKind::Number(Range::Within(MAX_ROTATION_SPEED_RADPS)),
+            ParamKind::Number(ROTATION_RATE_RADPS),
             "rad/s",
             "the angular velocity",
         )],
@@ -588,7 +651,7 @@ pub static LAWS: &[LawDef] = &[
         params: &[
             ParamDef::required(
                 "target",
-                ParamKind::Number(Range::Finite),
+                ParamKind::Number(COORDINATE_M),
                 "m",
                 "the coordinate to reach, in the frame",
             ),
@@ -598,7 +661,7 @@ pub static LAWS: &[LawDef] = &[
         rotation: &[
             ParamDef::required(
                 "target",
-                ParamKind::Number(Range::Within(MAX_ROTATION_RAD)),
+                ParamKind::Number(ROTATION_RAD),
                 "rad",
                 "the component about this axis of the rotation from the frame's reference orientation",
             ),
@@ -614,7 +677,7 @@ pub static LAWS: &[LawDef] = &[
         params: &[
             ParamDef::required(
                 "target",
-                ParamKind::Number(Range::Finite),
+                ParamKind::Number(COORDINATE_M),
                 "m",
                 "how far from the start position",
             ),
@@ -624,7 +687,7 @@ pub static LAWS: &[LawDef] = &[
         rotation: &[
             ParamDef::required(
                 "target",
-                ParamKind::Number(Range::Within(MAX_ROTATION_RAD)),
+                ParamKind::Number(ROTATION_RAD),
                 "rad",
                 "how far to turn from the start orientation",
             ),
@@ -676,22 +739,22 @@ pub static PREDICATES: &[PredicateDef] = &[
         params: &[
             ParamDef {
                 name: "target",
-                kind: ParamKind::Numbers(Some(3)),
+                kind: ParamKind::Numbers(Some(3), COORDINATE_M),
                 default: ParamDefault::Absent,
                 unit: "m",
                 doc: "the point, `[x, y, z]` in the world frame",
             },
             ParamDef {
                 name: "rpy",
-                kind: ParamKind::Numbers(Some(3)),
+                kind: ParamKind::Numbers(Some(3), ROTATION_RAD),
                 default: ParamDefault::Absent,
                 unit: "rad",
                 doc: "the tool's orientation, `[roll, pitch, yaw]` in the world frame (as the signals `roll pitch yaw`)",
             },
-            ParamDef::number("tol", Range::Positive, 0.005, "m", "how close to `target`"),
+            ParamDef::number("tol", TOLERANCE_M, 0.005, "m", "how close to `target`"),
             ParamDef::number(
                 "angle_tol",
-                Range::Positive,
+                ANGLE_TOL_RAD,
                 0.01,
                 "rad",
                 "how close to `rpy`: the angle of the rotation between the two orientations",
@@ -708,10 +771,10 @@ pub static PREDICATES: &[PredicateDef] = &[
         aliases: &[],
         params: &[
             OBJECT,
-            ParamDef::number("force", Range::Finite, 1.0, "N", "the least normal force"),
+            ParamDef::number("force", THRESHOLD_N, 1.0, "N", "the least normal force"),
             ParamDef::number(
                 "dwell",
-                Range::Finite,
+                DWELL_SECS,
                 0.0,
                 "s",
                 "how long the force must have held",
@@ -755,14 +818,14 @@ pub static PREDICATES: &[PredicateDef] = &[
             OBJECT,
             ParamDef::number(
                 "force",
-                Range::Finite,
+                THRESHOLD_N,
                 2.0,
                 "N",
                 "the least normal force of each finger",
             ),
             ParamDef::number(
                 "slip",
-                Range::Positive,
+                SLIP_M,
                 DEFAULT_MAX_SLIP_M,
                 "m",
                 "how far `OBJ` may move in the hand (a grasped peg rocks about 0.2 mm when the arm starts; one that slides in the fingers goes further)",
