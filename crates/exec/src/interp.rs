@@ -1,7 +1,8 @@
 //! The grammar interpreter (spec Section 4): leftmost derivation of the
 //! main symbol; servos run until their goal or invariant decides; parallel
 //! branches advance in the same ticks, in branch order; conditionals are
-//! evaluated once; composite tasks monitor their inherited invariant.
+//! evaluated once (the else branch, if any, runs after `¬σ`); composite tasks
+//! monitor their inherited invariant.
 //!
 //! The interpreter is a tree of processes (one per parallel branch), each a
 //! stack of frames. Zero-time work (expanding nonterminals, starting
@@ -10,10 +11,11 @@
 
 use crate::eval::{Decision, Env, PredState, Sensed, Verdict, eval};
 use crate::servo::{Command, Servo};
-use crate::vocab::Plans;
+use crate::vocab::{Plans, TaskPlan};
 use taskgram_language::{Element, NtId, Program, TaskId, TaskKind};
 use taskgram_record::EventKind;
 use taskgram_sim::Sim;
+use taskgram_sim::nalgebra::UnitQuaternion;
 
 /// One event of the realized trace, with the simulated time and tick of its detection.
 #[derive(Debug, Clone, PartialEq)]
@@ -198,12 +200,25 @@ impl<'a> Ctx<'a> {
         });
     }
 
+    /// What a predicate of a composite or a condition reads: world axes.
     fn env(&self, started_secs: f64) -> Env<'a> {
+        self.env_in(started_secs, None)
+    }
+
+    /// What a servo's goal and invariant read: its task frame's axes (`None`: the world's).
+    fn env_in(&self, started_secs: f64, axes: Option<UnitQuaternion<f64>>) -> Env<'a> {
         Env {
             sensed: self.sensed,
             sim: self.sim,
             started_secs,
+            axes,
         }
+    }
+
+    /// The axes a task's predicates would read in if its servo started now.
+    fn axes_at_start(&self, plan: &TaskPlan) -> Option<UnitQuaternion<f64>> {
+        let strategy = plan.strategy.as_ref()?;
+        Servo::start(strategy, self.sensed, self.sim).axes(self.sensed, self.sim)
     }
 }
 
@@ -261,9 +276,9 @@ impl<'p> Interp<'p> {
     }
 
     /// Commands of every running servo, in branch order, with the task.
-    pub fn commands(&self, sensed: &Sensed) -> Vec<(TaskId, Command)> {
+    pub fn commands(&self, sim: &Sim, sensed: &Sensed) -> Vec<(TaskId, Command)> {
         let mut out = Vec::new();
-        collect_commands(&self.root, sensed, &mut out);
+        collect_commands(&self.root, sim, sensed, &mut out);
         out
     }
 
@@ -284,8 +299,9 @@ fn choose<'p>(program: &'p Program, plans: &Plans, n: NtId, ctx: &Ctx<'_>) -> &'
     for alt in alts {
         match alt.elements.first() {
             Some(Element::Servo(t, _)) => {
-                let inv = &plans.task(*t).invariant;
-                let env = ctx.env(ctx.sensed.time_secs);
+                let plan = plans.task(*t);
+                let inv = &plan.invariant;
+                let env = ctx.env_in(ctx.sensed.time_secs, ctx.axes_at_start(plan));
                 let ok = eval(inv, &env, &mut PredState::starting(inv, &env)).value;
                 if ok {
                     return &alt.elements;
@@ -331,7 +347,12 @@ fn advance<'p>(
                             return Status::Failed;
                         }
                     }
-                    Element::Conditional { cond, body, .. } => {
+                    Element::Conditional {
+                        cond,
+                        body,
+                        else_body,
+                        ..
+                    } => {
                         let p = plans.condition(*cond);
                         let env = ctx.env(ctx.sensed.time_secs);
                         let verdict = eval(p, &env, &mut PredState::starting(p, &env));
@@ -352,6 +373,15 @@ fn advance<'p>(
                                 &name,
                                 detail,
                             );
+                            // `(σ <> β else γ)`: the else branch runs after `¬σ`.
+                            if let Some(other) = else_body
+                                && !other.elements.is_empty()
+                            {
+                                proc.stack.push(Frame::Rest {
+                                    elems: &other.elements,
+                                    pos: 0,
+                                });
+                            }
                         }
                     }
                     Element::Parallel(branches, _) => {
@@ -459,6 +489,13 @@ fn start_task<'p>(
         }
         return Status::Running;
     }
+    // The servo is built first: its goal and invariant read in its task frame.
+    let servo = plan
+        .strategy
+        .as_ref()
+        .map(|strategy| Servo::start(strategy, ctx.sensed, ctx.sim));
+    let axes = servo.as_ref().and_then(|s| s.axes(ctx.sensed, ctx.sim));
+    let env = ctx.env_in(now, axes);
     let mut inv = PredState::starting(&plan.invariant, &env);
     let verdict = eval(&plan.invariant, &env, &mut inv);
     if !verdict.value {
@@ -478,12 +515,12 @@ fn start_task<'p>(
         ctx.emit_decided(label(program, "G_", t), EventKind::Goal, &task.name, detail);
         return Status::Running;
     }
-    let Some(strategy) = &plan.strategy else {
+    let Some(servo) = servo else {
         return Status::Failed;
     };
     proc.stack.push(Frame::Servo(Box::new(RunningServo {
         task: t,
-        servo: Servo::start(strategy, ctx.sensed),
+        servo,
         started_secs: now,
         goal,
         invariant: inv,
@@ -533,7 +570,8 @@ fn monitor<'p>(
     match proc.stack.last_mut() {
         Some(Frame::Servo(s)) => {
             let plan = plans.task(s.task);
-            let verdict = eval(&plan.invariant, &ctx.env(s.started_secs), &mut s.invariant);
+            let env = ctx.env_in(s.started_secs, s.servo.axes(ctx.sensed, ctx.sim));
+            let verdict = eval(&plan.invariant, &env, &mut s.invariant);
             samples.push((
                 format!("I_{}", plan.name),
                 PredicateRole::Invariant,
@@ -550,7 +588,7 @@ fn monitor<'p>(
                 );
                 return Status::Failed;
             }
-            let verdict = eval(&plan.goal, &ctx.env(s.started_secs), &mut s.goal);
+            let verdict = eval(&plan.goal, &env, &mut s.goal);
             samples.push((
                 format!("G_{}", plan.name),
                 PredicateRole::Goal,
@@ -581,15 +619,15 @@ fn monitor<'p>(
     }
 }
 
-fn collect_commands(proc: &Proc<'_>, sensed: &Sensed, out: &mut Vec<(TaskId, Command)>) {
+fn collect_commands(proc: &Proc<'_>, sim: &Sim, sensed: &Sensed, out: &mut Vec<(TaskId, Command)>) {
     if proc.status != Status::Running {
         return;
     }
     match proc.stack.last() {
-        Some(Frame::Servo(s)) => out.push((s.task, s.servo.command(sensed))),
+        Some(Frame::Servo(s)) => out.push((s.task, s.servo.command(sensed, sim))),
         Some(Frame::Par(bs)) => {
             for b in bs {
-                collect_commands(b, sensed, out);
+                collect_commands(b, sim, sensed, out);
             }
         }
         _ => {}

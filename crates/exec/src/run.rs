@@ -63,7 +63,7 @@ pub enum RunEnd {
         task: Option<String>,
         after_secs: f64,
     },
-    /// The simulation diverged (NaN or runaway velocities).
+    /// The simulation diverged (NaN or runaway velocities), or rapier panicked in a step.
     Diverged { message: String },
     /// Stopped from outside (Ctrl-C).
     Interrupted,
@@ -212,7 +212,7 @@ impl<'s> Run<'s> {
     /// end once the run has ended; further calls do nothing.
     pub fn tick(&mut self, recorder: &mut dyn Recorder) -> Option<&RunEnd> {
         if self.end.is_none() {
-            self.end = self.tick_inner(recorder, &mut Sim::step);
+            self.end = self.tick_inner(recorder, &mut Sim::try_step);
         }
         self.end.as_ref()
     }
@@ -226,7 +226,10 @@ impl<'s> Run<'s> {
         step: &mut dyn FnMut(&mut Sim),
     ) -> Option<&RunEnd> {
         if self.end.is_none() {
-            self.end = self.tick_inner(recorder, step);
+            self.end = self.tick_inner(recorder, &mut |sim| {
+                step(sim);
+                Ok(())
+            });
         }
         self.end.as_ref()
     }
@@ -234,13 +237,13 @@ impl<'s> Run<'s> {
     fn tick_inner(
         &mut self,
         recorder: &mut dyn Recorder,
-        step: &mut dyn FnMut(&mut Sim),
+        step: &mut dyn FnMut(&mut Sim) -> Result<(), SimError>,
     ) -> Option<RunEnd> {
         self.publish_events(recorder);
         if let Some(end) = self.decided().or_else(|| self.time_limit()) {
             return Some(end);
         }
-        let commands = self.interp.commands(&self.sensed);
+        let commands = self.interp.commands(&self.sim, &self.sensed);
         let mixed = mixing::mix(&commands, &self.scenario.plans);
         let plans = &self.scenario.plans;
         if let Some(message) = divergence::runaway_command(&commands, &mixed, plans, &self.sim) {
@@ -254,7 +257,13 @@ impl<'s> Run<'s> {
             return Some(RunEnd::SimError(e.to_string()));
         }
         self.faults.disturb(&mut self.sim);
-        step(&mut self.sim);
+        // A panic inside rapier ends the run as divergence does: aborted, with the message,
+        // the recording finalized by `finish`.
+        if let Err(e) = step(&mut self.sim) {
+            return Some(RunEnd::Diverged {
+                message: e.to_string(),
+            });
+        }
         self.sensed = Sensed::read(&self.sim);
         self.channels.update(&self.sim, &mut self.sensed);
         if let Some(message) = divergence::diverged(&self.sensed, &self.sim) {

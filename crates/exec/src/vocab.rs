@@ -21,4 +21,5 @@ pub use compile::{Cell, compile};
 pub use ir::{
     AXIS_NAMES, Actuator, AxisLaw, Body, CPred, Channel, DEFAULT_MAX_SLIP_M, Expr, Leaf, Measure,
     MonitorMode, ObjectSignal, Plans, Reading, Signal, Strategy, TaskFrame, TaskPlan,
+    reference_orientation,
 };

@@ -52,6 +52,7 @@ fn one_tick_impact(fields: &str, peak_n: f64) -> (Option<u64>, Option<u64>) {
             sensed: &sensed,
             sim: &sim,
             started_secs: 0.0,
+            axes: None,
         };
         if reached.is_none() && eval(&plan.goal, &env, &mut goal).value {
             reached = Some(tick);

@@ -29,9 +29,11 @@
 //! - [`Wrench`] is what the environment exerts on the tool side of the sensor: pressing down on
 //!   a table reads `+z` in the world frame. It is computed from the contact impulses rapier
 //!   applied, during the last step, to every collider on the links at and beyond
-//!   [`RobotSpec::sensor_link`], divided by the step, plus any [`Sim::apply_tool_force`]. Torques
-//!   are about the sensor origin. The tool's own weight is not in it (an ideally compensated
-//!   sensor).
+//!   [`RobotSpec::sensor_link`], divided by the step, plus any [`Sim::apply_tool_force`]. The
+//!   sensor's torques are about the sensor origin; [`Wrench::torque_at_tool_world_nm`] is the
+//!   torque about the tool point, shifted with the URDF's sensor-to-tool transform
+//!   ([`Sim::sensor_from_tool`]). The tool's own weight is not in it (an ideally compensated
+//!   sensor). [`Wrench`] states these conventions in full.
 //!
 //! # Robot model
 //!
@@ -96,10 +98,12 @@
 //! same spec and the same command sequence give bit-identical states on the same build and
 //! machine. (Across CPUs, rapier's `enhanced-determinism` feature would be needed.)
 
+pub mod bounds;
 mod control;
 mod convert;
 mod error;
 mod geometry;
+mod guard;
 pub mod kinematics;
 mod nominal;
 mod robot;
@@ -109,6 +113,7 @@ mod spec;
 mod urdf;
 mod world;
 
+pub use bounds::Bounds;
 pub use control::{
     CARTESIAN_GAIN_PER_S, LIMIT_MARGIN, MAX_CARTESIAN_ERROR, MAX_SERVO_LEAD, SERVO_DAMPING_RATIO,
     SERVO_FREQUENCY_HZ,
@@ -122,5 +127,5 @@ pub use sensing::{FingerContact, ObjectContact, ToolContact, Wrench};
 pub use sim::{DYNAMIC_CONTACT_FREQUENCY_HZ, Sim};
 pub use spec::{
     DEFAULT_FRICTION, DEFAULT_SOLVER_ITERATIONS, InitialJoints, ObjectSpec, RobotSpec, SensorSpec,
-    ShapeSpec, UR5E_HOME_JOINTS, WorldSpec, bundled_robots_dir,
+    ShapeSpec, SpecProblem, UR5E_HOME_JOINTS, WorldSpec, bundled_robots_dir,
 };

@@ -51,24 +51,22 @@ impl Sim {
                 object: spec.name.clone(),
             });
         }
-        let field = |f: &str| format!("objects[{}].{f}", spec.name);
-        let positive = |x: f64| x > 0.0 && x.is_finite();
+        if let Some(p) = spec.check().into_iter().next() {
+            let field = format!("objects[{}].{}", spec.name, p.path.join("."));
+            return Err(invalid(field, p.message));
+        }
         let shape = match spec.shape {
-            ShapeSpec::Box { size } if size.iter().all(|s| positive(*s)) => SharedShape::cuboid(
+            ShapeSpec::Box { size } => SharedShape::cuboid(
                 f32_of(size[0] / 2.0),
                 f32_of(size[1] / 2.0),
                 f32_of(size[2] / 2.0),
             ),
-            ShapeSpec::Cylinder { radius, height } if positive(radius) && positive(height) => {
+            ShapeSpec::Cylinder { radius, height } => {
                 SharedShape::cylinder(f32_of(height / 2.0), f32_of(radius))
             }
-            ShapeSpec::Sphere { radius } if positive(radius) => SharedShape::ball(f32_of(radius)),
-            _ => return Err(invalid(field("shape"), "dimensions must be positive")),
+            ShapeSpec::Sphere { radius } => SharedShape::ball(f32_of(radius)),
         };
         let friction = spec.friction.unwrap_or(DEFAULT_FRICTION);
-        if friction.is_nan() || friction < 0.0 {
-            return Err(invalid(field("friction"), "must be ≥ 0"));
-        }
         let pose = pose_from_na(&iso_from_xyz_rpy(spec.position, spec.rpy));
         let builder = if spec.movable {
             RigidBodyBuilder::dynamic().can_sleep(false)
@@ -84,8 +82,7 @@ impl Sim {
             collider = collider.rotation(rapier3d::math::Vector::X * std::f32::consts::FRAC_PI_2);
         }
         match spec.mass_kg {
-            Some(m) if positive(m) => collider = collider.mass(f32_of(m)),
-            Some(_) => return Err(invalid(field("mass_kg"), "must be positive")),
+            Some(m) => collider = collider.mass(f32_of(m)),
             None => collider = collider.density(1000.0),
         }
         let collider =
@@ -132,6 +129,15 @@ impl Sim {
             .ok_or_else(|| SimError::UnknownObject {
                 object: name.into(),
             })?;
+        let place = [
+            ("position", position, ObjectSpec::POSITION_M, "m"),
+            ("rpy", rpy, ObjectSpec::ANGLE_RAD, "rad"),
+        ];
+        for (key, xs, bounds, unit) in place {
+            if let Some(m) = xs.iter().find_map(|x| bounds.check(key, *x, unit).err()) {
+                return Err(invalid(format!("objects[{name}].{key}"), m));
+            }
+        }
         if let Some(rb) = self.world.bodies.get_mut(entry.body) {
             rb.set_position(pose_from_na(&iso_from_xyz_rpy(position, rpy)), true);
             rb.set_linvel(rapier3d::math::Vector::ZERO, true);

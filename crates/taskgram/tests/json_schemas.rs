@@ -214,8 +214,60 @@ fn test_and_merge_reports_match_their_schema() {
     }
     let mut args = vec!["merge", "--format", "json"];
     args.extend(shards.iter().map(String::as_str));
+    args.extend(["--require-coverage", "points=100%,traces=50%"]);
     let (code, out, err) = taskgram(&args);
     assert!(code == 0 || code == 1, "{err}");
-    let json = validate(&v, "merge", &out);
+    let json = validate(&v, "merge --require-coverage", &out);
     assert!(json["shard"].is_null());
+    assert!(json["coverage_gate"]["programs"][0]["points"].is_object());
+
+    // Programs that cannot run (abstract tasks): not gated.
+    let (code, out, err) = taskgram(&[
+        "test",
+        "scenarios/examples",
+        "--format",
+        "json",
+        "--require-coverage",
+        "points=100%",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let json = validate(&v, "test scenarios/examples --require-coverage", &out);
+    assert!(json["coverage_gate"]["programs"][0]["not_gated"].is_string());
+}
+
+#[test]
+fn verify_outputs_match_their_schema() {
+    let v = schema("verify");
+    let fig1 = "scenarios/paper-fig1/fig1.task";
+    // The file's two properties hold; `eventually success` does not (a
+    // failure ends some traces), so it gets a counterexample.
+    let (code, out, err) = taskgram(&[
+        "verify",
+        fig1,
+        "--property",
+        "eventually success",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(code, 1, "{err}");
+    let json = validate(&v, "verify fig1", &out);
+    let props = json["properties"].as_array().unwrap();
+    assert_eq!(props.len(), 3, "{out}");
+    assert_eq!(props[0]["holds"], true, "{out}");
+    assert_eq!(props[2]["holds"], false, "{out}");
+    assert!(props[2]["counterexample"]["events"].is_array(), "{out}");
+    // Every bundled program, with its own properties (some of the test
+    // programs' properties do not hold, on purpose) and one that always does.
+    for program in programs() {
+        let (code, out, err) = taskgram(&[
+            "verify",
+            &program,
+            "--property",
+            "always (success -> true)",
+            "--format",
+            "json",
+        ]);
+        assert!(code == 0 || code == 1, "{program}: {code} {err}");
+        validate(&v, &format!("verify {program}"), &out);
+    }
 }

@@ -3,8 +3,7 @@
 //! every unknown, duplicate, surplus, missing or ill-typed argument a
 //! diagnostic with its place. The one "did you mean" hint lives here too.
 
-use super::ir::TaskFrame;
-use super::table::{self, ParamDef, ParamDefault, ParamKind, Range};
+use super::table::{self, ParamDef, ParamDefault, ParamKind};
 use std::collections::HashMap;
 use taskgram_language::ast::{Arg, Call, Value};
 use taskgram_language::{Diagnostic, Span};
@@ -30,6 +29,13 @@ pub(crate) fn or_list(items: &[String]) -> String {
     }
 }
 
+/// The label under a number out of its bounds: `allowed: (0, 100] 1/s`.
+fn allowed(range: &table::Bounds, unit: &str) -> String {
+    format!("allowed: {} {unit}", range.interval())
+        .trim_end()
+        .to_string()
+}
+
 pub(crate) fn value_kind(v: &Value) -> &'static str {
     match v {
         Value::Number(..) => "a number",
@@ -50,8 +56,7 @@ pub(crate) struct Binder<'c> {
     /// How messages name the call: "`move_to`", "the `z` law".
     what: String,
     params: &'static [ParamDef],
-    /// Checks that report at the call once every argument has been read (a negative
-    /// number where the table says "zero or more").
+    /// Checks that report at the call once every argument has been read.
     after: Vec<Diagnostic>,
 }
 
@@ -181,25 +186,11 @@ impl<'c> Binder<'c> {
         let a = self.arg(key)?;
         Some(match &a.value {
             Value::Number(n, span) => {
-                let positive = range == Range::Positive;
-                if !n.is_finite() || (positive && *n <= 0.0) {
-                    let want = if positive {
-                        "a positive number"
-                    } else {
-                        "a finite number"
-                    };
-                    diags.push(Diagnostic::error(
-                        "E0313",
-                        *span,
-                        format!("`{key}` of {} must be {want}, not {n}", self.what),
-                    ));
-                }
-                if range == Range::NonNegative && *n < 0.0 {
-                    self.after.push(Diagnostic::error(
-                        "E0313",
-                        self.call.span,
-                        format!("`{key}` of {} must not be negative", self.what),
-                    ));
+                let subject = format!("`{key}` of {}", self.what);
+                if let Err(m) = range.check_subject(&subject, *n, p.unit) {
+                    let d =
+                        Diagnostic::error("E0313", *span, m).with_label(allowed(&range, p.unit));
+                    diags.push(degrees_note(d, &range, p, *n));
                 }
                 *n
             }
@@ -248,7 +239,8 @@ impl<'c> Binder<'c> {
     /// A list of numbers, of the table's length when it fixes one (padded or cut to it after
     /// an error, so the compiler can go on).
     pub(crate) fn numbers(&mut self, key: &str, diags: &mut Vec<Diagnostic>) -> Vec<f64> {
-        let ParamKind::Numbers(len) = self.param(key).kind else {
+        let p = self.param(key);
+        let ParamKind::Numbers(len, range) = p.kind else {
             panic!(
                 "`{key}` of {} is not a list in the vocabulary table",
                 self.what
@@ -261,9 +253,16 @@ impl<'c> Binder<'c> {
         match &a.value {
             Value::List(items, span) => {
                 let mut out = Vec::new();
+                let subject = format!("each of `{key}` of {}", self.what);
                 for it in items {
                     match it {
-                        Value::Number(n, _) if n.is_finite() => out.push(*n),
+                        Value::Number(n, span) => {
+                            if let Err(m) = range.check_subject(&subject, *n, p.unit) {
+                                let d = Diagnostic::error("E0313", *span, m);
+                                diags.push(d.with_label(allowed(&range, p.unit)));
+                            }
+                            out.push(*n);
+                        }
                         other => diags.push(Diagnostic::error(
                             "E0314",
                             other.span(),
@@ -337,31 +336,48 @@ impl<'c> Binder<'c> {
         }
     }
 
-    /// The `frame` parameter, a row of [`table::FRAMES`].
-    pub(crate) fn frame(&mut self, diags: &mut Vec<Diagnostic>) -> TaskFrame {
-        let p = self.param("frame");
-        let default = match p.default {
-            ParamDefault::Name(n) => table::frame(n).map(|f| f.frame),
-            _ => None,
+    /// The name the `frame` parameter gives, with its place, for the compiler to resolve (a
+    /// row of [`table::FRAMES`] or an object of the world); `None` when absent (the default,
+    /// `world`) or not a name (reported).
+    pub(crate) fn frame(&mut self, diags: &mut Vec<Diagnostic>) -> Option<(&'c str, Span)> {
+        debug_assert_eq!(self.param("frame").kind, ParamKind::Frame);
+        match &self.arg("frame")?.value {
+            Value::Name(n) => Some((n.text.as_str(), n.span)),
+            Value::Str(s, span) => Some((s.as_str(), *span)),
+            v => {
+                diags.push(Diagnostic::error(
+                    "E0317",
+                    v.span(),
+                    format!("`frame` must be {}, not {}", frame_list(), value_kind(v)),
+                ));
+                None
+            }
         }
-        .unwrap_or(TaskFrame::World);
-        let Some(v) = self.arg("frame").map(|a| &a.value) else {
-            return default;
-        };
-        if let Value::Name(n) = v
-            && let Some(f) = table::frame(&n.text)
-        {
-            return f.frame;
-        }
-        let names: Vec<String> = table::FRAMES
-            .iter()
-            .map(|f| format!("`{}`", f.name))
-            .collect();
-        diags.push(Diagnostic::error(
-            "E0317",
-            v.span(),
-            format!("`frame` must be {}", or_list(&names)),
-        ));
-        default
     }
+}
+
+/// "`world`, `tool`, `start` or the name of an object", for messages.
+pub(crate) fn frame_list() -> String {
+    let names: Vec<String> = table::FRAMES
+        .iter()
+        .map(|f| match f.id {
+            table::FrameId::Object => "the name of an object".to_string(),
+            _ => format!("`{}`", f.name),
+        })
+        .collect();
+    or_list(&names)
+}
+
+/// A number of a rotation law beyond what a rotation can mean is most likely in degrees:
+/// the diagnostic says what it is in radians.
+fn degrees_note(d: Diagnostic, range: &table::Bounds, p: &ParamDef, n: f64) -> Diagnostic {
+    let unit = p.unit;
+    if !n.is_finite() || !unit.starts_with("rad") || n.abs() <= range.max {
+        return d;
+    }
+    let per_s = unit.strip_prefix("rad").unwrap_or("");
+    d.with_note(format!(
+        "rotation laws take radians ({unit}): {n}°{per_s} is {:.4} {unit}",
+        n.to_radians()
+    ))
 }

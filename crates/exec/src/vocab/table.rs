@@ -11,15 +11,18 @@
 //! the id the compiler handles or the value it compiles to); a new property of
 //! every row is a new field.
 
-use super::ir::{DEFAULT_MAX_SLIP_M, ObjectSignal, Signal, TaskFrame};
+use super::ir::{DEFAULT_MAX_SLIP_M, ObjectSignal, Signal};
+use std::f64::consts::PI;
+pub use taskgram_sim::Bounds;
+use taskgram_sim::ObjectSpec;
 
 /// What a parameter takes.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ParamKind {
-    /// A number within the range.
-    Number(Range),
-    /// A list of finite numbers: exactly that many when `Some`.
-    Numbers(Option<usize>),
+    /// A number within the bounds.
+    Number(Bounds),
+    /// A list of numbers, each within the bounds: exactly that many when `Some`.
+    Numbers(Option<usize>, Bounds),
     /// The name of an object of the world (a name or a string).
     Object,
     /// A task frame: the name of a row of [`FRAMES`].
@@ -32,15 +35,105 @@ pub enum ParamKind {
     Bool,
 }
 
-/// The numbers a [`ParamKind::Number`] accepts; every one must be finite.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Range {
-    Finite,
-    /// Greater than zero.
-    Positive,
-    /// Zero or more.
-    NonNegative,
-}
+// The bounds of the numbers a program gives the servos and predicates: finite, and short of
+// what no arm, sensor or gripper does (a typo such as `gain = 3e5` or `set = -1e308` is an
+// error with the range, not a run that diverges).
+
+/// A place or a displacement, m: within the simulated world.
+const COORDINATE_M: Bounds = ObjectSpec::POSITION_M;
+/// A joint position, rad (or m for a prismatic joint).
+const JOINT_POSITION: Bounds = Bounds::symmetric(
+    20.0,
+    "more than three turns either way is beyond any arm's joints",
+);
+/// A position gain, 1/s.
+const GAIN_PER_S: Bounds = Bounds::above(
+    0.0,
+    100.0,
+    "at 100 1/s the loop's time constant is 10 ms, ten steps at 1 ms; a stiffer one overshoots",
+);
+/// A speed limit, m/s.
+const SPEED_MPS: Bounds = Bounds::above(0.0, 5.0, "no industrial arm's tool moves faster");
+/// A velocity, m/s.
+const VELOCITY_MPS: Bounds = Bounds::symmetric(5.0, "no industrial arm's tool moves faster");
+/// A joint speed limit, rad/s.
+const JOINT_SPEED_RADPS: Bounds = Bounds::above(
+    0.0,
+    10.0,
+    "industrial arms' joints turn slower, a UR5e's at π rad/s",
+);
+/// A force set-point, N.
+const FORCE_N: Bounds = Bounds::symmetric(1000.0, "wrist F/T sensors measure less");
+/// The least force a predicate asks for, N.
+const THRESHOLD_N: Bounds = Bounds::closed(0.0, 1000.0, "wrist F/T sensors measure less");
+/// An admittance gain, (m/s)/N.
+const ADMITTANCE: Bounds = Bounds::above(
+    0.0,
+    0.01,
+    "twenty times the gain at which a stiff contact oscillates at a 1 ms step",
+);
+/// A stiffness, N/m.
+const STIFFNESS_NPM: Bounds =
+    Bounds::closed(0.0, 1e6, "as stiff as the arm pressing on a fixed table is");
+/// A distance tolerance, m.
+const TOLERANCE_M: Bounds = Bounds::above(0.0, 1.0, "");
+/// How long a condition must have held, s.
+const DWELL_SECS: Bounds = Bounds::closed(0.0, 3600.0, "an hour, the longest run");
+/// An opening of the gripper, m.
+const WIDTH_M: Bounds = Bounds::closed(0.0, 1.0, "no gripper opens wider");
+/// How far a held object may move in the hand, m.
+const SLIP_M: Bounds = Bounds::above(0.0, 1.0, "");
+/// A grip force, N.
+const GRIP_FORCE_N: Bounds = Bounds::above(0.0, 1000.0, "grippers squeeze with less");
+/// A rotation's angle, rad: at most half a turn either way.
+const ROTATION_RAD: Bounds = Bounds::symmetric(
+    MAX_ROTATION_RAD,
+    "a rotation vector's angle is at most half a turn; a larger number is most likely in degrees",
+);
+/// An angular velocity, rad/s.
+const ROTATION_RATE_RADPS: Bounds = Bounds::symmetric(
+    MAX_ROTATION_SPEED_RADPS,
+    "half a turn a second, as fast as the bundled arm's wrist joints go; a larger number is most likely in degrees per second",
+);
+/// A rotation's rate limit, rad/s.
+const ROTATION_SPEED_RADPS: Bounds = Bounds::above(
+    0.0,
+    MAX_ROTATION_SPEED_RADPS,
+    "half a turn a second, as fast as the bundled arm's wrist joints go; a larger number is most likely in degrees per second",
+);
+/// A torque set-point, N·m.
+const TORQUE_NM: Bounds = Bounds::symmetric(100.0, "wrist F/T sensors measure less");
+/// A torque law's admittance gain, (rad/s)/(N·m).
+const TORQUE_ADMITTANCE: Bounds = Bounds::above(
+    0.0,
+    2.0,
+    "twenty times the default; a stiffer loop oscillates against a stiff contact at a 1 ms step",
+);
+/// A rotational stiffness, N·m/rad.
+const ROT_STIFFNESS_NMPRAD: Bounds = Bounds::closed(0.0, 1e4, "stiffer than the arm's own wrist");
+/// A damping, N·s/m: `force`'s `q` is `1/damping`, at most 0.01 (m/s)/N.
+const DAMPING_NSPM: Bounds = Bounds::closed(
+    100.0,
+    1e9,
+    "`force`'s `q = 1/damping` is at most 0.01 (m/s)/N",
+);
+/// A rotational damping, N·m·s/rad: a torque law's `q = 1/damping` is at most 2 (rad/s)/(N·m).
+const ROT_DAMPING: Bounds = Bounds::closed(
+    0.5,
+    1e9,
+    "a torque law's `q = 1/damping` is at most 2 (rad/s)/(N·m)",
+);
+/// An angle tolerance, rad.
+const ANGLE_TOL_RAD: Bounds = Bounds::above(0.0, PI, "");
+/// The cut-off of a contact force's low-pass, Hz: as the wrist sensor's `lowpass_hz` is bounded
+/// at the default 1 ms step.
+const FILTER_CUTOFF_HZ: Bounds = Bounds::closed(
+    0.1,
+    500.0,
+    "from a time constant of 1.6 s to the Nyquist frequency of a 1 ms step, above which the filter filters nothing",
+);
+/// How far the gripper's width may be from an object's nominal width, m.
+const WIDTH_TOL_M: Bounds = Bounds::above(0.0, 1.0, "no gripper opens wider");
 
 /// What an absent parameter means.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -84,7 +177,7 @@ impl ParamDef {
 
     const fn number(
         name: &'static str,
-        range: Range,
+        range: Bounds,
         default: f64,
         unit: &'static str,
         doc: &'static str,
@@ -179,6 +272,7 @@ pub struct StrategyDef {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum LawId {
     Force,
+    Impedance,
     Velocity,
     Position,
     Offset,
@@ -190,17 +284,32 @@ pub enum LawId {
 pub struct LawDef {
     pub name: &'static str,
     pub id: LawId,
+    /// Its parameters on a translation axis (x, y, z): metres, m/s, N.
     pub params: &'static [ParamDef],
+    /// The same parameters, in the same order, on a rotation axis (rx, ry, rz): radians,
+    /// rad/s, N·m, with defaults of their own.
+    pub rotation: &'static [ParamDef],
     /// Whether it may be written as a bare name (`z = hold`).
     pub bare: bool,
     pub doc: &'static str,
 }
 
+/// Which frame a row is, for the compiler.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FrameId {
+    World,
+    Tool,
+    Start,
+    /// Any object of the world, by its name: the row is not looked up by its own name.
+    Object,
+}
+
 /// A task frame: the axes a Cartesian strategy's laws are expressed in.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FrameDef {
+    /// What the user writes (`OBJ` for the object row: an object's name).
     pub name: &'static str,
-    pub frame: TaskFrame,
+    pub id: FrameId,
     pub doc: &'static str,
 }
 
@@ -268,14 +377,14 @@ pub struct SignalDef {
 
 const GAIN: ParamDef = ParamDef::number(
     "gain",
-    Range::Positive,
+    GAIN_PER_S,
     2.0,
     "1/s",
     "position gain: the commanded speed per metre of error",
 );
 const MAX_SPEED: ParamDef = ParamDef::number(
     "max_speed",
-    Range::Positive,
+    SPEED_MPS,
     0.1,
     "m/s",
     "speed limit of each axis",
@@ -305,13 +414,13 @@ pub const SENSED_CONTACT_FLOOR_N: f64 = 1.0;
 
 const DWELL: ParamDef = ParamDef::optional(
     "dwell",
-    ParamKind::Number(Range::NonNegative),
+    ParamKind::Number(DWELL_SECS),
     ParamDefault::Absent,
     "how long the force must have held, counting only ticks at or above the threshold; 0.005 (5 ms) when not given, 0 with `raw = true`",
 );
 const FILTER_HZ: ParamDef = ParamDef::optional(
     "filter_hz",
-    ParamKind::Number(Range::Positive),
+    ParamKind::Number(FILTER_CUTOFF_HZ),
     ParamDefault::Absent,
     "cut-off of the first-order low-pass the force goes through, Hz; when not given, the wrist sensor's `lowpass_hz` (in sensed mode, no filter beyond the sensor's own)",
 );
@@ -336,7 +445,7 @@ pub static STRATEGIES: &[StrategyDef] = &[
         params: &[
             ParamDef::required(
                 "target",
-                ParamKind::Numbers(Some(3)),
+                ParamKind::Numbers(Some(3), COORDINATE_M),
                 "m",
                 "where the tool point goes, `[x, y, z]` in the world frame",
             ),
@@ -358,7 +467,7 @@ pub static STRATEGIES: &[StrategyDef] = &[
         params: &[
             ParamDef::required(
                 "delta",
-                ParamKind::Numbers(Some(3)),
+                ParamKind::Numbers(Some(3), COORDINATE_M),
                 "m",
                 "how far the tool point goes from where the servo started, `[dx, dy, dz]` in `frame`",
             ),
@@ -397,20 +506,20 @@ pub static STRATEGIES: &[StrategyDef] = &[
         params: &[
             ParamDef::required(
                 "target",
-                ParamKind::Numbers(None),
+                ParamKind::Numbers(None, JOINT_POSITION),
                 "rad",
                 "the joints' goal positions, in the URDF's joint order",
             ),
             ParamDef::number(
                 "speed",
-                Range::Positive,
+                JOINT_SPEED_RADPS,
                 0.5,
                 "rad/s",
                 "speed limit of each joint",
             ),
             ParamDef::number(
                 "gain",
-                Range::Positive,
+                GAIN_PER_S,
                 3.0,
                 "1/s",
                 "position gain: the commanded speed per radian of error",
@@ -425,13 +534,13 @@ pub static STRATEGIES: &[StrategyDef] = &[
         params: &[
             ParamDef::required(
                 "width",
-                ParamKind::Number(Range::NonNegative),
+                ParamKind::Number(WIDTH_M),
                 "m",
                 "the opening between the fingers",
             ),
             ParamDef::number(
                 "force",
-                Range::Positive,
+                GRIP_FORCE_N,
                 20.0,
                 "N",
                 "the most the fingers squeeze with",
@@ -442,10 +551,63 @@ pub static STRATEGIES: &[StrategyDef] = &[
     },
 ];
 
-const LAW_MAX_SPEED: ParamDef =
-    ParamDef::number("max_speed", Range::Positive, 0.1, "m/s", "speed limit");
+const LAW_MAX_SPEED: ParamDef = ParamDef::number("max_speed", SPEED_MPS, 0.1, "m/s", "speed limit");
 
-/// In this order in messages: "use force(...), velocity(...), … or hold".
+/// The fastest a rotation law may turn the tool, rad/s: half a turn a second, as fast as the
+/// bundled arm's wrist joints go. A larger number in a rotation law is most likely in degrees
+/// per second.
+pub const MAX_ROTATION_SPEED_RADPS: f64 = PI;
+/// The largest angle a rotation law takes, rad: a rotation vector's angle is at most half a
+/// turn. A larger number is most likely in degrees.
+pub const MAX_ROTATION_RAD: f64 = PI;
+
+/// The default admittance gain of a force law on a translation axis, (m/s)/N.
+pub const FORCE_Q: f64 = 2e-4;
+/// The default admittance gain of a torque law (a force law on a rotation axis), (rad/s)/(N·m).
+/// A 3° misalignment of a peg pressed with 10 N at a 15 mm lever meets 0.15 N·m; this turns
+/// the tool at 15 mrad/s for it. It is stable against rotational contact stiffness up to about
+/// 2000 N·m/rad at a 1 ms step.
+pub const TORQUE_Q: f64 = 0.1;
+
+const ROT_GAIN: ParamDef = ParamDef::number(
+    "gain",
+    GAIN_PER_S,
+    2.0,
+    "1/s",
+    "position gain: the commanded rate per radian of error",
+);
+const ROT_MAX_SPEED: ParamDef = ParamDef::number(
+    "max_speed",
+    ROTATION_SPEED_RADPS,
+    0.5,
+    "rad/s",
+    "rate limit",
+);
+const FORCE_MAX_SPEED: ParamDef =
+    ParamDef::number("max_speed", SPEED_MPS, 0.05, "m/s", "speed limit");
+const TORQUE_MAX_SPEED: ParamDef = ParamDef::number(
+    "max_speed",
+    ROTATION_SPEED_RADPS,
+    0.3,
+    "rad/s",
+    "rate limit",
+);
+const FORCE_OFFSET: ParamDef = ParamDef::number(
+    "offset",
+    COORDINATE_M,
+    0.0,
+    "m",
+    "where the stiffness pulls, from the start position",
+);
+const TORQUE_OFFSET: ParamDef = ParamDef::number(
+    "offset",
+    ROTATION_RAD,
+    0.0,
+    "rad",
+    "where the stiffness pulls, from the start orientation",
+);
+
+/// In this order in messages: "use force(...), impedance(...), velocity(...), … or hold".
 pub static LAWS: &[LawDef] = &[
     LawDef {
         name: "force",
@@ -453,44 +615,122 @@ pub static LAWS: &[LawDef] = &[
         params: &[
             ParamDef::required(
                 "set",
-                ParamKind::Number(Range::Finite),
+                ParamKind::Number(FORCE_N),
                 "N",
                 "the set-point `f_d`: the force the tool applies along the axis (`set = -10` on z presses down with 10 N)",
             ),
             ParamDef::number(
                 "q",
-                Range::Positive,
-                2e-4,
+                ADMITTANCE,
+                FORCE_Q,
                 "(m/s)/N",
                 "admittance gain; above about 5e-4 a stiff contact oscillates at a 1 ms step",
             ),
             ParamDef::number(
                 "k",
-                Range::NonNegative,
+                STIFFNESS_NPM,
                 0.0,
                 "N/m",
                 "stiffness toward the start position plus `offset`",
             ),
-            ParamDef::number(
-                "offset",
-                Range::Finite,
-                0.0,
-                "m",
-                "where the stiffness pulls, from the start position",
+            FORCE_OFFSET,
+            FORCE_MAX_SPEED,
+        ],
+        rotation: &[
+            ParamDef::required(
+                "set",
+                ParamKind::Number(TORQUE_NM),
+                "N·m",
+                "the set-point `τ_d`: the torque the tool applies about the axis, at the tool point (`rz = force(0.5)` turns the tool about z until it meets 0.5 N·m)",
             ),
-            ParamDef::number("max_speed", Range::Positive, 0.05, "m/s", "speed limit"),
+            ParamDef::number(
+                "q",
+                TORQUE_ADMITTANCE,
+                TORQUE_Q,
+                "(rad/s)/(N·m)",
+                "admittance gain",
+            ),
+            ParamDef::number(
+                "k",
+                ROT_STIFFNESS_NMPRAD,
+                0.0,
+                "N·m/rad",
+                "rotational stiffness toward the start orientation plus `offset`",
+            ),
+            TORQUE_OFFSET,
+            TORQUE_MAX_SPEED,
         ],
         bare: false,
-        doc: "force compliance `u = q(kΔr − (f − set))`: `f` is the force the tool applies along the axis, `Δr` the offset from the start position plus `offset`",
+        doc: "force compliance `u = q(kΔr − (f − set))`: `f` is the force the tool applies along the axis, `Δr` the offset from the start position plus `offset`; on a rotation axis the torque law `ω = q(kΔθ − (τ − set))`, `τ` the torque the tool applies about the tool point, `Δθ` the rotation from the start orientation plus `offset`. In free space (`f = 0`, `k = 0`) it moves at `q·|set|`",
+    },
+    LawDef {
+        name: "impedance",
+        id: LawId::Impedance,
+        params: &[
+            ParamDef::required(
+                "stiffness",
+                ParamKind::Number(STIFFNESS_NPM),
+                "N/m",
+                "the spring `K` toward the start position plus `offset` (0: a pure damper)",
+            ),
+            ParamDef::number(
+                "damping",
+                DAMPING_NSPM,
+                1.0 / FORCE_Q,
+                "N·s/m",
+                "the damper `B`: `force`'s `q` is `1/B`",
+            ),
+            ParamDef::number(
+                "set",
+                FORCE_N,
+                0.0,
+                "N",
+                "the force the tool applies at rest where the spring is relaxed",
+            ),
+            FORCE_OFFSET,
+            FORCE_MAX_SPEED,
+        ],
+        rotation: &[
+            ParamDef::required(
+                "stiffness",
+                ParamKind::Number(ROT_STIFFNESS_NMPRAD),
+                "N·m/rad",
+                "the rotational spring toward the start orientation plus `offset`",
+            ),
+            ParamDef::number(
+                "damping",
+                ROT_DAMPING,
+                1.0 / TORQUE_Q,
+                "N·m·s/rad",
+                "the rotational damper: `force`'s `q` is `1/damping`",
+            ),
+            ParamDef::number(
+                "set",
+                TORQUE_NM,
+                0.0,
+                "N·m",
+                "the torque the tool applies at rest where the spring is relaxed",
+            ),
+            TORQUE_OFFSET,
+            TORQUE_MAX_SPEED,
+        ],
+        bare: false,
+        doc: "the same law said as a spring and a damper: `f − set = K·Δr − B·v`, i.e. `force(set, q = 1/B, k = K)`",
     },
     LawDef {
         name: "velocity",
         id: LawId::Velocity,
         params: &[ParamDef::required(
             "v",
-            ParamKind::Number(Range::Finite),
+            ParamKind::Number(VELOCITY_MPS),
             "m/s",
             "the velocity",
+        )],
+        rotation: &[ParamDef::required(
+            "v",
+            ParamKind::Number(ROTATION_RATE_RADPS),
+            "rad/s",
+            "the angular velocity",
         )],
         bare: false,
         doc: "a constant velocity; a bare number (`x = 0.02`) is the same",
@@ -501,15 +741,25 @@ pub static LAWS: &[LawDef] = &[
         params: &[
             ParamDef::required(
                 "target",
-                ParamKind::Number(Range::Finite),
+                ParamKind::Number(COORDINATE_M),
                 "m",
-                "the coordinate to reach",
+                "the coordinate to reach, in the frame",
             ),
             GAIN,
             LAW_MAX_SPEED,
         ],
+        rotation: &[
+            ParamDef::required(
+                "target",
+                ParamKind::Number(ROTATION_RAD),
+                "rad",
+                "the component about this axis of the rotation from the frame's reference orientation",
+            ),
+            ROT_GAIN,
+            ROT_MAX_SPEED,
+        ],
         bare: false,
-        doc: "position control `v = gain·(target − r)` to an absolute coordinate",
+        doc: "position control `v = gain·(target − r)` to a coordinate of the frame; in `tool` and `start`, whose origin is the tool, measured from the start as `offset`. On a rotation axis `r` is the rotation from the frame's reference orientation (the frame's axes turned a half-turn about x: the tool pointing along the frame's −z) as a rotation vector in the frame's axes",
     },
     LawDef {
         name: "offset",
@@ -517,20 +767,31 @@ pub static LAWS: &[LawDef] = &[
         params: &[
             ParamDef::required(
                 "target",
-                ParamKind::Number(Range::Finite),
+                ParamKind::Number(COORDINATE_M),
                 "m",
                 "how far from the start position",
             ),
             GAIN,
             LAW_MAX_SPEED,
         ],
+        rotation: &[
+            ParamDef::required(
+                "target",
+                ParamKind::Number(ROTATION_RAD),
+                "rad",
+                "how far to turn from the start orientation",
+            ),
+            ROT_GAIN,
+            ROT_MAX_SPEED,
+        ],
         bare: false,
-        doc: "position control to the start position plus `target`",
+        doc: "position control to the start position plus `target`; on a rotation axis, to the start orientation turned by `target` about the axis (the rotation since the start, as a rotation vector in the frame's axes, servoed to `target`)",
     },
     LawDef {
         name: "hold",
         id: LawId::Hold,
         params: &[],
+        rotation: &[],
         bare: true,
         doc: "keep the axis still (`hold` or `hold()`)",
     },
@@ -539,13 +800,23 @@ pub static LAWS: &[LawDef] = &[
 pub static FRAMES: &[FrameDef] = &[
     FrameDef {
         name: "world",
-        frame: TaskFrame::World,
-        doc: "the world's axes",
+        id: FrameId::World,
+        doc: "the world's axes and origin",
     },
     FrameDef {
         name: "tool",
-        frame: TaskFrame::Tool,
-        doc: "the tool frame's axes as they were when the servo started, at the tool point",
+        id: FrameId::Tool,
+        doc: "the tool frame as it is now, every tick: its axes turn with the tool, its origin is the tool point",
+    },
+    FrameDef {
+        name: "start",
+        id: FrameId::Start,
+        doc: "the tool frame frozen when the servo started",
+    },
+    FrameDef {
+        name: "OBJ",
+        id: FrameId::Object,
+        doc: "the frame of the world object named `OBJ` (its centre and axes), read every tick, so it follows an object that moves (a held one too); one removed by a fault keeps the pose it had when the servo started (the world's, if it was gone already)",
     },
 ];
 
@@ -556,18 +827,33 @@ pub static PREDICATES: &[PredicateDef] = &[
         id: PredicateId::At,
         aliases: &[],
         params: &[
-            ParamDef::required(
-                "target",
-                ParamKind::Numbers(Some(3)),
-                "m",
-                "the point, `[x, y, z]` in the world frame",
+            ParamDef {
+                name: "target",
+                kind: ParamKind::Numbers(Some(3), COORDINATE_M),
+                default: ParamDefault::Absent,
+                unit: "m",
+                doc: "the point, `[x, y, z]` in the world frame",
+            },
+            ParamDef {
+                name: "rpy",
+                kind: ParamKind::Numbers(Some(3), ROTATION_RAD),
+                default: ParamDefault::Absent,
+                unit: "rad",
+                doc: "the tool's orientation, `[roll, pitch, yaw]` in the world frame (as the signals `roll pitch yaw`)",
+            },
+            ParamDef::number("tol", TOLERANCE_M, 0.005, "m", "how close to `target`"),
+            ParamDef::number(
+                "angle_tol",
+                ANGLE_TOL_RAD,
+                0.01,
+                "rad",
+                "how close to `rpy`: the angle of the rotation between the two orientations",
             ),
-            ParamDef::number("tol", Range::Positive, 0.005, "m", "how close"),
         ],
         bare: false,
         infix: false,
-        doc: "the tool is within `tol` of `target`",
-        margin: "tol − distance",
+        doc: "the tool point is within `tol` of `target` and the tool's orientation within `angle_tol` of `rpy`; give either or both",
+        margin: "the smaller of tol − distance (m) and angle_tol − angle (rad), of those given",
         knowledge: Knowledge::Sensed,
     },
     PredicateDef {
@@ -576,7 +862,7 @@ pub static PREDICATES: &[PredicateDef] = &[
         aliases: &[],
         params: &[
             OBJECT,
-            ParamDef::number("force", Range::Finite, 1.0, "N", "the least normal force"),
+            ParamDef::number("force", THRESHOLD_N, 1.0, "N", "the least normal force"),
             DWELL,
             FILTER_HZ,
             RAW,
@@ -606,7 +892,7 @@ pub static PREDICATES: &[PredicateDef] = &[
             ),
             ParamDef::optional(
                 "force",
-                ParamKind::Number(Range::NonNegative),
+                ParamKind::Number(THRESHOLD_N),
                 ParamDefault::Absent,
                 "the least normal force; any force when not given (in sensed mode, 1 N above the wrist's zero)",
             ),
@@ -643,21 +929,21 @@ pub static PREDICATES: &[PredicateDef] = &[
             OBJECT,
             ParamDef::number(
                 "force",
-                Range::Finite,
+                THRESHOLD_N,
                 2.0,
                 "N",
                 "the least normal force of each finger",
             ),
             ParamDef::number(
                 "slip",
-                Range::Positive,
+                SLIP_M,
                 DEFAULT_MAX_SLIP_M,
                 "m",
                 "how far `OBJ` may move in the hand (a grasped peg rocks about 0.2 mm when the arm starts; one that slides in the fingers goes further); oracle mode",
             ),
             ParamDef::number(
                 "width_tol",
-                Range::Positive,
+                WIDTH_TOL_M,
                 0.003,
                 "m",
                 "sensed mode: how far the gripper's width may be from `OBJ`'s nominal width across the fingers",
@@ -738,7 +1024,7 @@ pub static SIGNALS: &[SignalDef] = &[
         name: "tx",
         signal: Signal::Torque(0),
         unit: "N·m",
-        doc: "torque the environment exerts on the tool about world x",
+        doc: "torque the environment exerts on the tool about the tool point, about world x",
         knowledge: Knowledge::Sensed,
     },
     SignalDef {
@@ -766,7 +1052,7 @@ pub static SIGNALS: &[SignalDef] = &[
         name: "t",
         signal: Signal::TorqueNorm,
         unit: "N·m",
-        doc: "the magnitude of the torque",
+        doc: "the magnitude of the torque about the tool point",
         knowledge: Knowledge::Sensed,
     },
     SignalDef {
@@ -794,21 +1080,21 @@ pub static SIGNALS: &[SignalDef] = &[
         name: "tx_sensor",
         signal: Signal::SensorTorque(0),
         unit: "N·m",
-        doc: "`tx` in the F/T sensor's frame",
+        doc: "torque about the sensor's origin, along the F/T sensor's x",
         knowledge: Knowledge::Sensed,
     },
     SignalDef {
         name: "ty_sensor",
         signal: Signal::SensorTorque(1),
         unit: "N·m",
-        doc: "`ty` in the F/T sensor's frame",
+        doc: "the same along the sensor's y",
         knowledge: Knowledge::Sensed,
     },
     SignalDef {
         name: "tz_sensor",
         signal: Signal::SensorTorque(2),
         unit: "N·m",
-        doc: "`tz` in the F/T sensor's frame",
+        doc: "the same along the sensor's z",
         knowledge: Knowledge::Sensed,
     },
     SignalDef {
@@ -858,6 +1144,56 @@ pub static SIGNALS: &[SignalDef] = &[
         signal: Signal::Speed,
         unit: "m/s",
         doc: "the magnitude of the velocity",
+        knowledge: Knowledge::Sensed,
+    },
+    // Orientation (issue 14).
+    SignalDef {
+        name: "roll",
+        signal: Signal::Orientation(0),
+        unit: "rad",
+        doc: "the tool's orientation, world frame, in the URDF's fixed-axis convention `R = Rz(yaw)·Ry(pitch)·Rx(roll)`: the turn about world x",
+        knowledge: Knowledge::Sensed,
+    },
+    SignalDef {
+        name: "pitch",
+        signal: Signal::Orientation(1),
+        unit: "rad",
+        doc: "the same: the turn about world y, in [−π/2, π/2]",
+        knowledge: Knowledge::Sensed,
+    },
+    SignalDef {
+        name: "yaw",
+        signal: Signal::Orientation(2),
+        unit: "rad",
+        doc: "the same: the turn about world z",
+        knowledge: Knowledge::Sensed,
+    },
+    SignalDef {
+        name: "wx",
+        signal: Signal::AngularVelocity(0),
+        unit: "rad/s",
+        doc: "the tool's angular velocity about world x",
+        knowledge: Knowledge::Sensed,
+    },
+    SignalDef {
+        name: "wy",
+        signal: Signal::AngularVelocity(1),
+        unit: "rad/s",
+        doc: "the same about world y",
+        knowledge: Knowledge::Sensed,
+    },
+    SignalDef {
+        name: "wz",
+        signal: Signal::AngularVelocity(2),
+        unit: "rad/s",
+        doc: "the same about world z",
+        knowledge: Knowledge::Sensed,
+    },
+    SignalDef {
+        name: "tilt",
+        signal: Signal::Tilt,
+        unit: "rad",
+        doc: "the angle between the tool's z axis and the world's −z (0: pointing straight down)",
         knowledge: Knowledge::Sensed,
     },
     SignalDef {
@@ -935,8 +1271,11 @@ pub fn law(name: &str) -> Option<&'static LawDef> {
     LAWS.iter().find(|d| d.name == name)
 }
 
+/// A frame by its name (`world`, `tool`, `start`); an object's name is not a row's.
 pub fn frame(name: &str) -> Option<&'static FrameDef> {
-    FRAMES.iter().find(|d| d.name == name)
+    FRAMES
+        .iter()
+        .find(|d| d.id != FrameId::Object && d.name == name)
 }
 
 /// By its name or an alias.
@@ -975,7 +1314,7 @@ mod tests {
             .flat_map(|d| d.params.iter().map(move |p| (d.name, p)));
         let l = LAWS
             .iter()
-            .flat_map(|d| d.params.iter().map(move |p| (d.name, p)));
+            .flat_map(|d| d.params.iter().chain(d.rotation).map(move |p| (d.name, p)));
         let p = PREDICATES
             .iter()
             .flat_map(|d| d.params.iter().map(move |p| (d.name, p)));
@@ -1009,6 +1348,7 @@ mod tests {
         }
         for d in LAWS {
             unique(d.name, d.params.iter().map(|p| p.name));
+            unique(d.name, d.rotation.iter().map(|p| p.name));
         }
         for d in PREDICATES {
             unique(d.name, d.params.iter().map(|p| p.name));
@@ -1020,14 +1360,8 @@ mod tests {
         for (of, p) in all_params() {
             match (p.kind, p.default) {
                 (ParamKind::Number(range), ParamDefault::Number(d)) => {
-                    let ok = d.is_finite()
-                        && match range {
-                            Range::Finite => true,
-                            Range::Positive => d > 0.0,
-                            Range::NonNegative => d >= 0.0,
-                        };
                     assert!(
-                        ok,
+                        range.contains(d),
                         "the default of `{}` of `{of}` is outside its range",
                         p.name
                     );
@@ -1047,6 +1381,38 @@ mod tests {
                         p.name
                     )
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn a_law_takes_the_same_parameters_in_the_same_order_on_every_axis() {
+        for d in LAWS {
+            let names = |ps: &[ParamDef]| ps.iter().map(|p| p.name).collect::<Vec<_>>();
+            assert_eq!(names(d.params), names(d.rotation), "law `{}`", d.name);
+            for (t, r) in d.params.iter().zip(d.rotation) {
+                assert_eq!(
+                    t.default == ParamDefault::Required,
+                    r.default == ParamDefault::Required,
+                    "`{}` of `{}` is required on one kind of axis only",
+                    t.name,
+                    d.name
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn every_rotation_number_has_a_rotational_unit() {
+        for d in LAWS {
+            for p in d.rotation {
+                assert!(
+                    !matches!(p.unit, "m" | "m/s" | "N" | "N/m" | "(m/s)/N" | "N·s/m"),
+                    "`{}` of `{}` on a rotation axis has the translational unit {}",
+                    p.name,
+                    d.name,
+                    p.unit
+                );
             }
         }
     }

@@ -268,7 +268,10 @@ fn scope_of_signal(s: super::ir::Signal) -> Scope {
         | S::SensorTorque(_)
         | S::Position(_)
         | S::Velocity(_)
-        | S::Speed => Scope::Tool,
+        | S::Speed
+        | S::Orientation(_)
+        | S::AngularVelocity(_)
+        | S::Tilt => Scope::Tool,
         S::GripperWidth | S::GripperForce => Scope::Hand,
         S::Object(_) => Scope::Objects,
         S::Elapsed | S::Time => Scope::Neutral,

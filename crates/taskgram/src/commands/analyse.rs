@@ -53,6 +53,9 @@ pub struct MonitorJson<'a> {
 pub struct PointJson<'a> {
     pub point: String,
     pub outcome: &'static str,
+    /// `false` for a point no run can reach: its trace needs an event a
+    /// constant predicate rules out (a goal that is `false`, say).
+    pub possible: bool,
     /// `None` when the search gave up within its bounds.
     pub example: Option<Vec<&'a str>>,
 }
@@ -88,6 +91,7 @@ pub fn run(loaded: &Loaded, format: Format, out: &mut dyn Write) -> io::Result<(
                     .map(|(p, ex)| PointJson {
                         point: p.name(lang),
                         outcome: p.outcome().as_str(),
+                        possible: a.is_possible(*p),
                         example: ex
                             .as_ref()
                             .map(|w| w.iter().map(|l| lang.name(*l)).collect()),
@@ -143,7 +147,7 @@ pub fn run(loaded: &Loaded, format: Format, out: &mut dyn Write) -> io::Result<(
                 examples.len(),
                 a.diagnostics.len() + levels.len()
             )?;
-            crate::commands::traces::write_point_table(lang, &examples, out)?;
+            crate::commands::traces::write_point_table(a, &examples, out)?;
             write_monitors(loaded, &uses, out)
         }
     }
