@@ -139,7 +139,7 @@ fn an_unknown_code_exits_2_with_the_closest_code() {
     assert_eq!(code, 2);
     assert!(err.contains("; did you mean `E0350`?"), "{err}");
     // One digit wrong: the first three registered codes one digit away.
-    let (code, _, err) = taskgram(&["explain", "W0208"]);
+    let (code, _, err) = taskgram(&["explain", "W0209"]);
     assert_eq!(code, 2);
     assert!(
         err.contains("did you mean `W0202`, `W0203` or `W0204`?"),

@@ -82,15 +82,17 @@ fn an_exploding_simulation_ends_the_run_at_its_tick_and_the_mcap_is_finalized() 
     let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(report["end"], "diverged", "{report}");
     assert_eq!(report["outcome"], serde_json::Value::Null, "{report}");
-    // The push starts with the step after t = 0.5 s (tick 500): caught within a tick of it.
+    // The push starts with the step after t = 0.5 s (tick 500) and lasts a second: the
+    // runaway is caught while it pushes, as a joint that turns too fast.
     let ticks = report["ticks"].as_u64().unwrap();
     assert!(
-        (501..=502).contains(&ticks),
+        (501..1500).contains(&ticks),
         "caught at tick {ticks}: {report}"
     );
     let message = report["message"].as_str().unwrap();
     assert!(
-        message.starts_with(&format!("the simulation diverged at tick {ticks} ")),
+        message.starts_with(&format!("the simulation diverged at tick {ticks} "))
+            && message.contains("rad/s"),
         "{message}"
     );
     let run = taskgram_record::read_trace(&mcap).unwrap();

@@ -221,7 +221,8 @@ fn test_and_merge_reports_match_their_schema() {
     assert!(json["shard"].is_null());
     assert!(json["coverage_gate"]["programs"][0]["points"].is_object());
 
-    // Programs that cannot run (abstract tasks): not gated.
+    // Programs that cannot run (abstract tasks): not gated; search-else.task, whose two
+    // scenarios realize one of its five outcome points, is, and fails the gate.
     let (code, out, err) = taskgram(&[
         "test",
         "scenarios/examples",
@@ -230,9 +231,16 @@ fn test_and_merge_reports_match_their_schema() {
         "--require-coverage",
         "points=100%",
     ]);
-    assert_eq!(code, 0, "{err}");
+    assert_eq!(code, 1, "{err}");
     let json = validate(&v, "test scenarios/examples --require-coverage", &out);
-    assert!(json["coverage_gate"]["programs"][0]["not_gated"].is_string());
+    let programs = json["coverage_gate"]["programs"].as_array().unwrap();
+    assert!(programs[0]["not_gated"].is_string(), "{programs:?}");
+    assert!(
+        programs
+            .iter()
+            .any(|p| p["not_gated"].is_null() && p["points"]["passed"] == false),
+        "{programs:?}"
+    );
 }
 
 #[test]

@@ -213,6 +213,14 @@ fn scratch_dir() -> Result<PathBuf, InputError> {
 }
 
 /// Files under `dir` (recursively) with extension `ext`.
+/// The scenarios under `dir`, found as `taskgram test` finds them (a coverage file or other
+/// TOML that is no scenario is left out), in name order; none when `dir` cannot be read.
+fn bundled_scenarios(dir: &Path) -> Vec<PathBuf> {
+    taskgram_suite::plan::discover(&[dir.to_path_buf()])
+        .map(|found| found.scenarios)
+        .unwrap_or_default()
+}
+
 fn bundled_files(dir: &Path, ext: &str) -> Vec<PathBuf> {
     let mut out = Vec::new();
     let Ok(entries) = std::fs::read_dir(dir) else {

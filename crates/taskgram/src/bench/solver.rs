@@ -10,7 +10,7 @@ use taskgram_exec::{DEFAULT_SOLVER_ITERATIONS, NoRecorder, RunReport, Scenario};
 
 use super::table::Table;
 use super::{
-    BenchConfig, SLIDE_TASK, bundled_files, edit_scenario, load, median, table_mut, timed_run,
+    BenchConfig, SLIDE_TASK, bundled_scenarios, edit_scenario, load, median, table_mut, timed_run,
     write_error,
 };
 use crate::InputError;
@@ -98,8 +98,7 @@ pub(super) fn section(
         }
     }
     // Every bundled scenario at each setting: which still meet their expectation.
-    let mut files: Vec<PathBuf> = bundled_files(&cfg.programs_dir, "toml");
-    files.sort();
+    let mut files: Vec<PathBuf> = bundled_scenarios(&cfg.programs_dir);
     if cfg.quick {
         files.truncate(2);
     }
@@ -217,7 +216,7 @@ mod tests {
     #[test]
     fn every_bundled_scenario_loads_with_its_solver_iterations_set() {
         let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
-        let files = bundled_files(&dir, "toml");
+        let files = bundled_scenarios(&dir);
         assert!(files.len() > 10, "found {files:?}");
         for f in files {
             let sc = Scenario::load(&f).unwrap();
