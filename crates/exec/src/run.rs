@@ -390,6 +390,26 @@ impl<'s> Run<'s> {
             .collect();
         let point = outcome.map(|o| OutcomePoint::of_trace(lang, &trace_labels, o).name(lang));
         let member = defect.is_none() && outcome.is_some();
+        // Checked only on a trace that has an outcome and whose every event the language
+        // knows (a non-member's unknown event would shift the positions a formula reads).
+        let properties: Vec<rec::PropertyVerdict> = match outcome {
+            Some(o) if trace_labels.len() == interp.events.len() => {
+                taskgram_traces::realized::check_properties(
+                    &scenario.program,
+                    lang,
+                    &trace_labels,
+                    o,
+                )
+                .into_iter()
+                .map(|v| rec::PropertyVerdict {
+                    name: v.name,
+                    formula: v.formula,
+                    holds: v.holds,
+                })
+                .collect()
+            }
+            _ => Vec::new(),
+        };
         let expectation = report::expectation(scenario, &interp.events, outcome, point.as_deref());
         let summary = rec::RunSummary {
             outcome: outcome
@@ -404,6 +424,7 @@ impl<'s> Run<'s> {
                 RunEnd::SimError(m) => Some(m.clone()),
                 _ => recording.error().map(String::from),
             },
+            properties: properties.clone(),
         };
         let recording_error = recording.finish(recorder, &summary);
         RunReport {
@@ -416,6 +437,7 @@ impl<'s> Run<'s> {
             defect: defect.as_ref().map(ToString::to_string),
             defect_detail: defect,
             expectation,
+            properties,
             ticks: sim.tick(),
             sim_secs: sim.time_secs(),
             stats,

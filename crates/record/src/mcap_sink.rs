@@ -61,8 +61,14 @@ pub const RUN_METADATA: &str = "taskgram.run";
 /// Metadata record with the header's free-form key/value pairs.
 pub const USER_METADATA: &str = "taskgram.metadata";
 /// Metadata record with the run's summary: `outcome`, `member`, `ticks`,
-/// `sim_secs` and, when the run stopped early, `error`.
+/// `sim_secs`, when the run stopped early, `error`, and for each property of the
+/// program checked on the realized trace, `property.NAME` (`holds` or `violated`)
+/// with `property.NAME.formula`.
 pub const SUMMARY_METADATA: &str = "taskgram.summary";
+/// The summary's key of a property's verdict is this prefix and the property's name.
+pub const PROPERTY_PREFIX: &str = "property.";
+/// Appended to a property's key for its formula.
+pub const FORMULA_SUFFIX: &str = ".formula";
 
 /// Records a run into an MCAP file. See the [module docs](self).
 pub struct McapRecorder {
@@ -691,6 +697,16 @@ impl Recorder for McapRecorder {
         if let Some(error) = &summary.error {
             pairs.insert("error".to_owned(), error.clone());
         }
+        for p in &summary.properties {
+            pairs.insert(
+                format!("{PROPERTY_PREFIX}{}", p.name),
+                p.verdict().to_owned(),
+            );
+            pairs.insert(
+                format!("{PROPERTY_PREFIX}{}{FORMULA_SUFFIX}", p.name),
+                p.formula.clone(),
+            );
+        }
         // Write the summary even if metadata fails, then close regardless:
         // the file must end with its summary section and footer.
         let metadata_result = self.write_metadata(SUMMARY_METADATA, pairs);
@@ -721,6 +737,7 @@ impl Drop for McapRecorder {
                 ticks: self.last_tick.0,
                 sim_secs: self.last_tick.1,
                 error: Some("the recorder was dropped before `finish`".to_owned()),
+                properties: Vec::new(),
             });
         }
     }

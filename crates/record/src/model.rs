@@ -231,4 +231,24 @@ pub struct RunSummary {
     pub sim_secs: f64,
     /// Why the run stopped early, if it did.
     pub error: Option<String>,
+    /// The program's properties checked on the realized trace (spec Section 7), in file
+    /// order. Empty when the program has none or the run ended without an outcome.
+    pub properties: Vec<PropertyVerdict>,
+}
+
+/// A property of the program, checked on one realized trace with its outcome.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct PropertyVerdict {
+    pub name: String,
+    /// The formula as `taskgram verify` prints it.
+    pub formula: String,
+    /// Whether the realized trace satisfies it.
+    pub holds: bool,
+}
+
+impl PropertyVerdict {
+    /// `holds` or `violated`, as the MCAP summary and the reports write it.
+    pub fn verdict(&self) -> &'static str {
+        if self.holds { "holds" } else { "violated" }
+    }
 }

@@ -6,11 +6,13 @@
 //! record up to the first one that is incomplete, i.e. everything up to the
 //! last complete chunk.
 
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
 
-use crate::mcap_sink::{RUN_METADATA, SUMMARY_METADATA, TOPIC_EVENTS};
-use crate::{EventKind, EventRecord, RecordError, RunSummary, proto};
+use crate::mcap_sink::{
+    FORMULA_SUFFIX, PROPERTY_PREFIX, RUN_METADATA, SUMMARY_METADATA, TOPIC_EVENTS,
+};
+use crate::{EventKind, EventRecord, PropertyVerdict, RecordError, RunSummary, proto};
 
 /// What a recording says about its run.
 #[derive(Debug, Clone, PartialEq)]
@@ -153,6 +155,7 @@ impl Reading<'_> {
                     RUN_METADATA => self.run = Some((take("scenario_name"), take("program_text"))),
                     SUMMARY_METADATA => {
                         let error = pairs.remove("error");
+                        let properties = properties_of(&mut pairs);
                         let mut take = |key: &str| pairs.remove(key).unwrap_or_default();
                         self.summary = Some(RunSummary {
                             outcome: take("outcome"),
@@ -160,6 +163,7 @@ impl Reading<'_> {
                             ticks: take("ticks").parse().unwrap_or(0),
                             sim_secs: take("sim_secs").parse().unwrap_or(0.0),
                             error,
+                            properties,
                         });
                     }
                     _ => {}
@@ -192,4 +196,29 @@ impl Reading<'_> {
             decided_by: event.decided_by,
         })
     }
+}
+
+/// Takes the summary's `property.NAME` and `property.NAME.formula` pairs out of `pairs`:
+/// the verdicts, sorted by name (the file keeps no other order).
+fn properties_of(pairs: &mut BTreeMap<String, String>) -> Vec<PropertyVerdict> {
+    let names: Vec<String> = pairs
+        .keys()
+        .filter_map(|k| k.strip_prefix(PROPERTY_PREFIX))
+        .filter(|n| !n.ends_with(FORMULA_SUFFIX))
+        .map(str::to_owned)
+        .collect();
+    names
+        .into_iter()
+        .map(|name| {
+            let verdict = pairs.remove(&format!("{PROPERTY_PREFIX}{name}"));
+            let formula = pairs
+                .remove(&format!("{PROPERTY_PREFIX}{name}{FORMULA_SUFFIX}"))
+                .unwrap_or_default();
+            PropertyVerdict {
+                name,
+                formula,
+                holds: verdict.as_deref() == Some("holds"),
+            }
+        })
+        .collect()
 }

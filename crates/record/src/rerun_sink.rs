@@ -606,6 +606,17 @@ impl Recorder for RerunRecorder {
         if let Some(error) = &summary.error {
             text.push_str(&format!("\nstopped early: {error}\n"));
         }
+        if !summary.properties.is_empty() {
+            text.push_str("\n## Properties of the realized trace\n\n");
+            for p in &summary.properties {
+                text.push_str(&format!(
+                    "- `{}`: {} — `{}`\n",
+                    p.name,
+                    p.verdict(),
+                    p.formula
+                ));
+            }
+        }
         let rec = self.rec.take().expect("checked above");
         let logged = rec.log("run/summary", &rerun::TextDocument::from_markdown(text));
         result = result.and(logged.map_err(|e| self.error(e)));
@@ -627,6 +638,7 @@ impl Drop for RerunRecorder {
                 ticks: self.last_tick.0,
                 sim_secs: self.last_tick.1,
                 error: Some("the recorder was dropped before `finish`".to_owned()),
+                properties: Vec::new(),
             });
         }
     }

@@ -3,7 +3,7 @@
 
 use crate::{
     Body, BodyKind, EventKind, EventRecord, Geometry, Pose, PredicateRole, PredicateSample,
-    RunHeader, RunSummary, ServoCommand, Shape, TickSample,
+    PropertyVerdict, RunHeader, RunSummary, ServoCommand, Shape, TickSample,
 };
 
 /// Number of bodies in [`header`]: five links and two objects.
@@ -198,6 +198,11 @@ pub fn summary(ticks: u64, dt_secs: f64) -> RunSummary {
         ticks,
         sim_secs: ticks as f64 * dt_secs,
         error: None,
+        properties: vec![PropertyVerdict {
+            name: "press_after_approach".to_owned(),
+            formula: "always (C_Press -> once G_Approach)".to_owned(),
+            holds: true,
+        }],
     }
 }
 

@@ -86,6 +86,14 @@ pub struct RepeatCheck {
     pub difference: Option<String>,
 }
 
+/// A property of the program checked on one run's realized trace.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct PropertyResult {
+    pub name: String,
+    pub formula: String,
+    pub holds: bool,
+}
+
 /// Everything the suite reports about one run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ScenarioResult {
@@ -110,6 +118,9 @@ pub struct ScenarioResult {
     pub end: End,
     pub message: String,
     pub events: Vec<Event>,
+    /// The program's properties checked on the realized trace, in file order.
+    #[serde(default)]
+    pub properties: Vec<PropertyResult>,
     pub ticks: u64,
     pub sim_secs: f64,
     /// Digest of every recorded tick and event (see [`crate::digest`]).
@@ -141,6 +152,7 @@ impl ScenarioResult {
             end: End::Error,
             message: "the scenario could not be loaded".into(),
             events: Vec::new(),
+            properties: Vec::new(),
             ticks: 0,
             sim_secs: 0.0,
             data_digest: None,
@@ -341,6 +353,15 @@ pub fn run_job(job: &Job, repeat: usize, stop: Option<Arc<AtomicBool>>) -> Scena
                 event: e.label.clone(),
                 t: e.time_secs,
                 tick: e.tick,
+            })
+            .collect(),
+        properties: r
+            .properties
+            .iter()
+            .map(|p| PropertyResult {
+                name: p.name.clone(),
+                formula: p.formula.clone(),
+                holds: p.holds,
             })
             .collect(),
         ticks: r.ticks,

@@ -175,3 +175,79 @@ fn help_teaches_the_formulas_with_the_paper_s_examples() {
         assert!(out.contains(needle), "{needle}\n{out}");
     }
 }
+
+/// `run`, `trace` and `test` check the realized trace against the program's properties
+/// (spec Section 7): figure 1's push during Q realizes `C_P G_P C_Q ¬I_Q`, which satisfies
+/// the two properties that hold for every trace and violates `eventually success`, which
+/// `verify` says does not hold. The violation is reported; the run still passes (it is a
+/// predicted trace and the one the scenario expects).
+#[test]
+fn realized_traces_are_checked_against_the_properties() {
+    let scenario = "tests/data/properties/q-push.toml";
+    let dir = tempfile::tempdir().unwrap();
+    let mcap = dir.path().join("run.mcap");
+    let mcap = mcap.to_str().unwrap();
+    let (code, out, err) = taskgram(&["run", scenario, "--format", "json", "--mcap", mcap]);
+    assert_eq!(code, 0, "{out}{err}");
+    let run: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let trace: Vec<&str> = run["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["event"].as_str().unwrap())
+        .collect();
+    assert_eq!(trace, ["C_P", "G_P", "C_Q", "¬I_Q"]);
+    assert_eq!(
+        run["properties"],
+        json!([
+            {"name": "slide_after_touch", "formula": "always (C_R -> once G_Q)", "holds": true},
+            {"name": "q_fails_cleanly", "formula": "always (¬I_Q -> failure)", "holds": true},
+            {"name": "ends_in_success", "formula": "eventually success", "holds": false},
+        ])
+    );
+
+    // The MCAP's summary carries the verdicts: `trace` reads them back (by name).
+    let (code, out, err) = taskgram(&["trace", mcap, "--format", "json"]);
+    assert_eq!(code, 0, "{err}");
+    let read: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let names: Vec<(&str, bool)> = read["summary"]["properties"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| (p["name"].as_str().unwrap(), p["holds"].as_bool().unwrap()))
+        .collect();
+    assert_eq!(
+        names,
+        [
+            ("ends_in_success", false),
+            ("q_fails_cleanly", true),
+            ("slide_after_touch", true)
+        ]
+    );
+    let (code, out, err) = taskgram(&["trace", mcap]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("properties: the realized trace violates 1 of 3 (a counterexample; `taskgram verify` says which cannot hold):\n  ends_in_success: eventually success\n"),
+        "{out}"
+    );
+
+    // The suite names, per property, the runs that violate it.
+    let (code, out, err) = taskgram(&["test", "tests/data/properties"]);
+    assert_eq!(code, 0, "{out}{err}");
+    let section = out
+        .split("\nproperties of ")
+        .nth(1)
+        .unwrap_or_else(|| panic!("no properties section: {out}"));
+    assert!(
+        section.starts_with("tests/data/properties/fig1-props.task on the realized traces:\n"),
+        "{section}"
+    );
+    assert!(
+        section.contains("  ends_in_success    VIOLATED by 1 of 1: tests/data/properties/q-push.toml  (eventually success)\n"),
+        "{section}"
+    );
+    assert!(
+        section.contains("  slide_after_touch  holds on its 1 run  (always (C_R -> once G_Q))\n"),
+        "{section}"
+    );
+}

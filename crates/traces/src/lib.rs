@@ -3,7 +3,8 @@
 //! (decided without enumerating it), bounded streaming enumeration, and the
 //! outcome points of a program with a shortest example trace for each (and
 //! which of them cannot happen); and properties of the language in LTLf with
-//! past operators (`ltl`), verified over every trace (`verify`).
+//! past operators (`ltl`), verified over every trace (`verify`) or checked on one
+//! realized trace (`realized`).
 //!
 //! Depends only on `taskgram-language`; knows nothing of simulation.
 
@@ -15,6 +16,7 @@ pub mod lang;
 pub mod ltl;
 pub mod machine;
 pub mod points;
+pub mod realized;
 pub mod verify;
 
 pub use enumerate::Enumerator;

@@ -33,6 +33,11 @@ pub struct RunReport {
     /// The same, structured: the events matched, the labels expected, what came instead.
     pub defect_detail: Option<Defect>,
     pub expectation: Option<ExpectationResult>,
+    /// The program's properties checked on the realized trace, in file order (empty when
+    /// it has none, or the run ended without an outcome). A violation does not fail the
+    /// run: a member violates only a property that `taskgram verify` says does not hold,
+    /// and is then one of its counterexamples.
+    pub properties: Vec<taskgram_record::PropertyVerdict>,
     pub ticks: u64,
     pub sim_secs: f64,
     /// Tool–object normal force and position samples, for control-quality checks.
@@ -79,6 +84,11 @@ impl RunReport {
     /// Whether the run passes: a member that meets its expectation.
     pub fn passed(&self) -> bool {
         self.member && self.outcome.is_some() && self.expectation.as_ref().is_none_or(|e| e.ok)
+    }
+
+    /// The properties the realized trace violates.
+    pub fn violated(&self) -> impl Iterator<Item = &taskgram_record::PropertyVerdict> {
+        self.properties.iter().filter(|p| !p.holds)
     }
 
     pub fn trace(&self) -> Vec<String> {

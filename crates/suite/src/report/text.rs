@@ -1,7 +1,8 @@
 //! The text report of a suite: one line per run (passed runs of a large
 //! sweep left out), the reasons of each failure with the realized trace and
 //! its times, each sweep's distribution of outcome points, each program's
-//! coverage, the coverage gate if one was required, and a closing count.
+//! coverage, each program's properties on the realized traces (the runs that
+//! violate each), the coverage gate if one was required, and a closing count.
 
 use super::{TestReport, failure_reasons, point_or_end};
 use crate::coverage::{self, Coverage};
@@ -13,6 +14,8 @@ use std::io::{self, Write};
 pub const LIST_SWEEP_RUNS: usize = 50;
 /// Text output lists at most this many missing traces per program.
 pub const LIST_MISSING_TRACES: usize = 20;
+/// A property's line names at most this many runs that violate it.
+pub const LIST_VIOLATING_RUNS: usize = 10;
 /// The coverage gate names at most this many of a program's missing traces.
 pub const GATE_MISSING_TRACES: usize = 5;
 
@@ -128,6 +131,7 @@ pub fn write(report: &TestReport, footer: &str, out: &mut dyn Write) -> io::Resu
     for c in &report.coverage {
         write_coverage(c, out)?;
     }
+    write_properties(&report.scenarios, out)?;
     if let Some(g) = &report.coverage_gate {
         write_gate(g, out)?;
     }
@@ -344,6 +348,76 @@ fn write_coverage(c: &Coverage, out: &mut dyn Write) -> io::Result<()> {
                     t.missing.len() - LIST_MISSING_TRACES
                 )?;
             }
+        }
+    }
+    Ok(())
+}
+
+/// Each program's properties over the runs that checked them: held on every run, or
+/// the runs whose realized trace violates it (each a counterexample `taskgram verify`
+/// predicts). Programs without properties are left out.
+fn write_properties(runs: &[ScenarioResult], out: &mut dyn Write) -> io::Result<()> {
+    // program → property (in file order) → (formula, checked runs, violating runs)
+    let mut programs: Vec<(&str, Vec<(&str, &str, usize, Vec<&str>)>)> = Vec::new();
+    for r in runs {
+        let Some(program) = r.program.as_deref() else {
+            continue;
+        };
+        if r.properties.is_empty() {
+            continue;
+        }
+        let at = match programs.iter().position(|(p, _)| *p == program) {
+            Some(i) => i,
+            None => {
+                programs.push((program, Vec::new()));
+                programs.len() - 1
+            }
+        };
+        let props = &mut programs[at].1;
+        for p in &r.properties {
+            let at = match props.iter().position(|(n, ..)| *n == p.name) {
+                Some(i) => i,
+                None => {
+                    props.push((&p.name, &p.formula, 0, Vec::new()));
+                    props.len() - 1
+                }
+            };
+            let entry = &mut props[at];
+            entry.2 += 1;
+            if !p.holds {
+                entry.3.push(&r.run);
+            }
+        }
+    }
+    for (program, props) in programs {
+        writeln!(
+            out,
+            "
+properties of {program} on the realized traces:"
+        )?;
+        let w = props.iter().map(|p| p.0.chars().count()).max().unwrap_or(0);
+        for (name, formula, checked, violated) in props {
+            let verdict = if violated.is_empty() {
+                let s = if checked == 1 { "" } else { "s" };
+                format!(
+                    "holds on {} {checked} run{s}",
+                    if checked == 1 { "its" } else { "all" }
+                )
+            } else {
+                let shown: Vec<&str> = violated.iter().take(LIST_VIOLATING_RUNS).copied().collect();
+                let more = violated.len() - shown.len();
+                let more = if more > 0 {
+                    format!(" and {more} more")
+                } else {
+                    String::new()
+                };
+                format!(
+                    "VIOLATED by {} of {checked}: {}{more}",
+                    violated.len(),
+                    shown.join(", ")
+                )
+            };
+            writeln!(out, "  {name:<w$}  {verdict}  ({formula})")?;
         }
     }
     Ok(())

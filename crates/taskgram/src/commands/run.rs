@@ -8,7 +8,9 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 use taskgram_exec::Sim;
 use taskgram_exec::{Run, RunOptions, RunReport, Scenario, TraceEvent};
-use taskgram_record::{EventRecord, Fanout, McapRecorder, Recorder, RerunRecorder};
+use taskgram_record::{
+    EventRecord, Fanout, McapRecorder, PropertyVerdict, Recorder, RerunRecorder,
+};
 
 #[derive(Debug, Clone)]
 pub struct RunConfig {
@@ -140,12 +142,34 @@ pub struct RunJson<'a> {
     pub end: &'static str,
     pub message: String,
     pub events: Vec<EventJson<'a>>,
+    /// The program's properties checked on the realized trace, in file order (empty
+    /// when the program has none or the run was aborted).
+    pub properties: Vec<PropertyJson<'a>>,
     pub ticks: u64,
     pub sim_secs: f64,
     pub wall_secs: f64,
     pub real_time_factor: f64,
     /// Why a recording is incomplete, if one is.
     pub recording_error: Option<&'a str>,
+}
+
+/// A property of the program checked on the realized trace.
+#[derive(Debug, Clone, Serialize)]
+pub struct PropertyJson<'a> {
+    pub name: &'a str,
+    pub formula: &'a str,
+    /// Whether the realized trace satisfies it.
+    pub holds: bool,
+}
+
+impl<'a> From<&'a PropertyVerdict> for PropertyJson<'a> {
+    fn from(p: &'a PropertyVerdict) -> Self {
+        PropertyJson {
+            name: &p.name,
+            formula: &p.formula,
+            holds: p.holds,
+        }
+    }
 }
 
 /// One realized trace event, in `taskgram run` and `taskgram trace` (and
@@ -214,6 +238,7 @@ impl<'a> RunJson<'a> {
             end: r.end.kind().as_str(),
             message: r.end.describe(),
             events: r.events.iter().map(EventJson::from).collect(),
+            properties: r.properties.iter().map(PropertyJson::from).collect(),
             ticks: r.ticks,
             sim_secs: r.sim_secs,
             wall_secs: f.wall_secs,
@@ -278,6 +303,7 @@ pub fn print(
             if e.ok { "matches" } else { "DOES NOT MATCH" }
         )?;
     }
+    print_properties(&r.properties, out)?;
     writeln!(
         out,
         "simulated {:.3} s in {} ticks, {:.2} s wall, {:.1}× real time",
@@ -286,4 +312,30 @@ pub fn print(
         f.wall_secs,
         r.sim_secs / f.wall_secs.max(1e-9)
     )
+}
+
+/// The properties' verdicts on the realized trace: one line when all hold, else the
+/// violated ones, each with its formula.
+pub fn print_properties(properties: &[PropertyVerdict], out: &mut dyn Write) -> io::Result<()> {
+    if properties.is_empty() {
+        return Ok(());
+    }
+    let violated: Vec<&PropertyVerdict> = properties.iter().filter(|p| !p.holds).collect();
+    if violated.is_empty() {
+        return writeln!(
+            out,
+            "properties: the realized trace satisfies all {}",
+            properties.len()
+        );
+    }
+    writeln!(
+        out,
+        "properties: the realized trace violates {} of {} (a counterexample; `taskgram verify` says which cannot hold):",
+        violated.len(),
+        properties.len()
+    )?;
+    for p in violated {
+        writeln!(out, "  {}: {}", p.name, p.formula)?;
+    }
+    Ok(())
 }

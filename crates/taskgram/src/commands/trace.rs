@@ -3,7 +3,7 @@
 //! against the program stored inside the recording.
 
 use crate::Format;
-use crate::commands::run::EventJson;
+use crate::commands::run::{EventJson, PropertyJson, print_properties};
 use crate::input::{InputError, Loaded, load_program_text};
 use serde::Serialize;
 use std::io::{self, Write};
@@ -46,6 +46,8 @@ pub struct SummaryJson<'a> {
     pub sim_secs: f64,
     /// Why the run stopped early, if it did.
     pub error: Option<&'a str>,
+    /// The program's properties as the run checked them, sorted by name.
+    pub properties: Vec<PropertyJson<'a>>,
 }
 
 impl<'a> SummaryJson<'a> {
@@ -56,6 +58,7 @@ impl<'a> SummaryJson<'a> {
             ticks: s.ticks,
             sim_secs: s.sim_secs,
             error: s.error.as_deref(),
+            properties: s.properties.iter().map(PropertyJson::from).collect(),
         }
     }
 }
@@ -96,6 +99,9 @@ pub fn print(
                     s.outcome, s.member, s.ticks, s.sim_secs
                 )?,
                 None => writeln!(out, "no summary: the recording was cut short")?,
+            }
+            if let Some(s) = &run.summary {
+                print_properties(&s.properties, out)?;
             }
             if !run.complete {
                 writeln!(
