@@ -3,7 +3,8 @@
 //! (decided without enumerating it), bounded streaming enumeration, and the
 //! outcome points of a program with a shortest example trace for each (and
 //! which of them cannot happen); and properties of the language in LTLf with
-//! past operators (`ltl`), verified over every trace (`verify`).
+//! past operators (`ltl`), verified over every trace (`verify`); and the program as a
+//! Recursive Transition Network to draw (`rtn`, with DOT and Mermaid writers).
 //!
 //! Depends only on `taskgram-language`; knows nothing of simulation.
 
@@ -15,12 +16,14 @@ pub mod lang;
 pub mod ltl;
 pub mod machine;
 pub mod points;
+pub mod rtn;
 pub mod verify;
 
 pub use enumerate::Enumerator;
 pub use lang::{Label, Language, Outcome, normalize_event};
 pub use machine::{Checker, Membership, check};
 pub use points::{ImpossiblePoint, OutcomePoint};
+pub use rtn::Rtn;
 
 use taskgram_language::{Diagnostic, Program};
 
