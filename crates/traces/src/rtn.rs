@@ -377,8 +377,10 @@ impl<'a> Builder<'a> {
         let entry = self.node(ix, format!("{id}/entry"), NodeKind::Entry, String::new());
         let exit = self.node(ix, format!("{id}/exit"), NodeKind::Exit, String::new());
         if main && self.analysis.points.contains(&OutcomePoint::Success) {
-            self.rtn.nodes[exit.0].point = Some(OutcomePoint::Success);
-            self.rtn.nodes[exit.0].label = "success".into();
+            let n = &mut self.rtn.nodes[exit.0];
+            n.point = Some(OutcomePoint::Success);
+            n.label = "success".into();
+            n.possible = self.analysis.is_possible(OutcomePoint::Success);
         }
         self.rtn.networks.push(Network {
             id,
@@ -544,7 +546,10 @@ impl<'a> Builder<'a> {
         };
         let n = &mut self.rtn.nodes[ix.0];
         n.point = self.analysis.points.contains(&point).then_some(point);
-        n.possible = !self.analysis.dead.iter().any(|d| d.label == event);
+        // Impossible when its event is ruled out, or every trace to it is (`¬I_t`
+        // after a goal that is `false`).
+        n.possible = !self.analysis.dead.iter().any(|d| d.label == event)
+            && self.analysis.is_possible(point);
         ix
     }
 
@@ -870,6 +875,14 @@ mod tests {
         assert!(!g.node(fail).possible);
         let edge = g.edges.iter().find(|e| e.to == fail).expect("edge");
         assert!(!edge.possible);
+    }
+
+    #[test]
+    fn success_behind_a_goal_that_is_false_is_marked_impossible() {
+        let g = rtn("task A { goal false } grammar g { start s  s -> C_A }");
+        let exit = g.node(g.networks[0].exit);
+        assert_eq!(exit.point, Some(OutcomePoint::Success));
+        assert!(!exit.possible);
     }
 
     #[test]

@@ -108,7 +108,7 @@ fn write_to(rtn: &Rtn, title: &str, out: &mut String) -> std::fmt::Result {
         if !e.possible {
             attrs.push("style=dotted, color=\"#aaaaaa\", fontcolor=\"#888888\"".to_string());
         }
-        if matches!(rtn.node(e.to).kind, NodeKind::Failure { .. }) && e.kind == EdgeKind::Flow {
+        if to_failure(e) && e.kind == EdgeKind::Flow && e.possible {
             attrs.push("color=\"#b03a2e\", fontcolor=\"#b03a2e\"".to_string());
         }
         if attrs.is_empty() {
@@ -149,6 +149,11 @@ fn network(rtn: &Rtn, ix: usize, indent: &str, out: &mut String) -> std::fmt::Re
             NodeKind::Entry => "shape=circle, width=0.18, fixedsize=true, label=\"\", \
                  style=filled, fillcolor=\"#444444\""
                 .to_string(),
+            NodeKind::Exit if n.point == Some(OutcomePoint::Success) && !n.possible => {
+                "shape=doublecircle, label=\"success\\n(cannot\\nhappen)\", style=dotted, \
+                 color=\"#aaaaaa\", fontcolor=\"#888888\", fontsize=9, margin=0.02"
+                    .to_string()
+            }
             NodeKind::Exit if n.point == Some(OutcomePoint::Success) => format!(
                 "shape=doublecircle, label={}, style=filled, fillcolor=\"#d9f2d0\", \
                  color=\"#2e7d32\", fontcolor=\"#1b5e20\", fontsize=10, margin=0.02",
@@ -218,8 +223,12 @@ fn caption(rtn: &Rtn, title: &str) -> String {
     };
     text.push_str(&format!("\noutcome points ({}):", rtn.points.len()));
     let mut success = Vec::new();
-    if rtn.points.iter().any(|p| p.point == OutcomePoint::Success) {
-        success.push("at the end".to_string());
+    if let Some(p) = rtn.points.iter().find(|p| p.point == OutcomePoint::Success) {
+        success.push(if p.possible {
+            "at the end".to_string()
+        } else {
+            "at the end (cannot happen)".to_string()
+        });
     }
     success.extend(group(crate::Outcome::Success));
     for (name, list) in [

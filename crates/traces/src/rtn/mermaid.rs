@@ -117,6 +117,9 @@ fn network(rtn: &Rtn, ix: usize, indent: &str, out: &mut String) -> std::fmt::Re
         let id = nix.0;
         let shape = match n.kind {
             NodeKind::Entry => format!("n{id}((\" \")):::rtnEntry"),
+            NodeKind::Exit if n.point == Some(OutcomePoint::Success) && !n.possible => {
+                format!("n{id}(((\"success<br>(cannot happen)\"))):::rtnImpossible")
+            }
             NodeKind::Exit if n.point == Some(OutcomePoint::Success) => {
                 format!("n{id}(((\"success\"))):::rtnSuccess")
             }
@@ -152,7 +155,8 @@ fn caption(rtn: &Rtn, title: &str) -> String {
             .iter()
             .filter(|p| p.point.outcome() == outcome)
             .map(|p| match p.point {
-                OutcomePoint::Success => "at the end".to_string(),
+                OutcomePoint::Success if p.possible => "at the end".to_string(),
+                OutcomePoint::Success => "at the end (cannot happen)".to_string(),
                 _ => name(p),
             })
             .collect();
