@@ -6,7 +6,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use taskgram::bench;
 use taskgram::commands::{
-    analyse, check, explain, export, run as run_cmd, test, trace as trace_cmd, traces, verify,
+    analyse, check, explain, export, graph, run as run_cmd, test, trace as trace_cmd, traces,
+    verify,
 };
 use taskgram::{Format, InputError, exit, load_program};
 
@@ -27,7 +28,8 @@ taskgram traces scenarios/examples/search.task --max-len 8 --format json\n  \
 taskgram check scenarios/paper-fig1/fig1.task --trace \"C_P G_P C_Q ¬I_Q\"\n  \
 taskgram run scenarios/paper-fig1/nominal.toml\n  \
 taskgram analyse scenarios/paper-fig1/fig1.task\n  \
-taskgram verify scenarios/paper-fig1/fig1.task --property \"eventually success\"\n\n\
+taskgram verify scenarios/paper-fig1/fig1.task --property \"eventually success\"\n  \
+taskgram graph scenarios/paper-fig1/fig1.task --format svg -o fig1.svg\n\n\
 Exit status: 0 ok / member / holds; 1 not a member / does not hold; 2 bad input (with file, line and column)."
 )]
 struct Cli {
@@ -171,6 +173,19 @@ Exit status: 0 when the trace is a member, matches the expectation and every rec
         file: PathBuf,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
+    },
+    /// Draw the program as a Recursive Transition Network: one network per nonterminal
+    /// and composite task, servos with their goal and invariant exits, outcome points
+    /// marked. DOT (for Graphviz), Mermaid (GitHub draws it in Markdown) or SVG.
+    #[command(after_help = graph::GRAPH_HELP)]
+    Graph {
+        /// The .task file.
+        file: PathBuf,
+        #[arg(long, value_enum, default_value_t = graph::GraphFormat::Dot)]
+        format: graph::GraphFormat,
+        /// Write the picture to OUT instead of standard output.
+        #[arg(short = 'o', long = "output", value_name = "OUT")]
+        output: Option<PathBuf>,
     },
     /// What a diagnostic code means, with a minimal example and the fix (as
     /// `rustc --explain`); without a code, every code with its title.
@@ -431,6 +446,16 @@ fn run(command: Command, color: bool) -> Result<i32, InputError> {
             let loaded = load_program(&file, color)?;
             let _ = write!(err, "{}", loaded.warnings(color));
             analyse::run(&loaded, format, &mut out).map_err(io)?;
+            exit::OK
+        }
+        Command::Graph {
+            file,
+            format,
+            output,
+        } => {
+            let loaded = load_program(&file, color)?;
+            let _ = write!(err, "{}", loaded.warnings(color));
+            graph::run(&loaded, &graph::GraphConfig { format, output }, &mut out)?;
             exit::OK
         }
         Command::Explain { code } => {

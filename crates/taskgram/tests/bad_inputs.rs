@@ -149,6 +149,12 @@ fn bad_task_files_are_reported_with_their_place() {
 }
 
 #[test]
+fn bad_task_files_are_refused_by_graph_with_their_place() {
+    let n = run_corpus("task", &["graph"], false);
+    assert!(n >= 30, "only {n} bad .task files");
+}
+
+#[test]
 fn bad_scenarios_are_reported_with_their_place_and_record_nothing() {
     let n = run_corpus("scenario", &["run"], true);
     assert!(n >= 25, "only {n} bad scenarios");
