@@ -105,6 +105,7 @@ mod error;
 mod geometry;
 mod guard;
 pub mod kinematics;
+mod nominal;
 mod robot;
 mod sensing;
 mod sim;
@@ -120,8 +121,9 @@ pub use control::{
 pub use error::SimError;
 pub use geometry::{BodyGeometry, BodyKind, ShapeGeometry, ShapeKind};
 pub use nalgebra;
+pub use nominal::SurfacePoint;
 pub use robot::{DEFAULT_MAX_VELOCITY, JOINT_ARMATURE};
-pub use sensing::{FingerContact, ToolContact, Wrench};
+pub use sensing::{FingerContact, ObjectContact, ToolContact, Wrench};
 pub use sim::{DYNAMIC_CONTACT_FREQUENCY_HZ, Sim};
 pub use spec::{
     DEFAULT_FRICTION, DEFAULT_SOLVER_ITERATIONS, InitialJoints, ObjectSpec, RobotSpec, SensorSpec,
