@@ -22,6 +22,7 @@ fn bench_quick_prints_every_table() {
         "## solver:",
         "## analysis: generated programs",
         "## analysis: `check` on long traces",
+        "## analysis: the paper's program",
         "## memory:",
     ] {
         assert!(stdout.contains(header), "no `{header}` in:\n{stdout}");
@@ -53,6 +54,13 @@ fn bench_quick_prints_every_table() {
         "{stdout}"
     );
     assert!(stdout.contains("finite languages"), "{stdout}");
+    // verify of the paper's program: ten properties, one of which (`eventually success`)
+    // does not hold, so the process exits 1; traces exits 0.
+    assert!(
+        stdout.contains("| `verify` of 10 properties | 1 | "),
+        "{stdout}"
+    );
+    assert!(stdout.contains("| `traces` | 0 | "), "{stdout}");
     // memory: three children ran the hold program for 2000 ticks.
     assert_eq!(stdout.matches("| 2000 | ").count(), 3, "{stdout}");
     // Progress went to stderr.

@@ -1,5 +1,6 @@
-//! `analysis`: the `traces` summary and `check` on generated programs of growing size, and
-//! `check` on long member traces of the bundled recursive programs.
+//! `analysis`: the `traces` summary, `verify` of one property and `check` on generated
+//! programs of growing size; `verify` and `traces` of the paper's program as whole processes;
+//! and `check` on long member traces of the bundled recursive programs.
 
 use std::io::{self, Write};
 use std::path::Path;
@@ -8,7 +9,7 @@ use taskgram_traces::{Checker, Label, Language, Membership, analyse_source, chec
 
 use super::table::Table;
 use super::{BenchConfig, bundled_files, time_median, write_error};
-use crate::commands::traces;
+use crate::commands::{traces, verify};
 use crate::{Format, InputError};
 
 /// A member trace of about `events` events, by a deterministic walk of the checker: it
@@ -53,7 +54,80 @@ pub(super) fn section(
 ) -> Result<(), InputError> {
     let reps = if cfg.quick { 3 } else { 11 };
     generated_programs(cfg, reps, out, progress)?;
+    paper_processes(cfg, reps, out, progress)?;
     bundled_long_traces(cfg, reps, out, progress)
+}
+
+/// Eight properties of figure 1's program given on the command line, beside its own two:
+/// `verify` checks ten. Each one holds or has a counterexample; none is trivial.
+pub const PAPER_PROPERTIES: [&str; 8] = [
+    "eventually (success or failure or nonterminating)",
+    "always (G_R -> historically (not ¬I_P and not ¬I_Q))",
+    "always (C_R -> once G_P and once G_Q)",
+    "eventually success",
+    "always not ¬I_R",
+    "always (C_Q -> eventually G_Q)",
+    "always (C_Q -> (not C_R) until G_Q)",
+    "always (¬I_P -> next false)",
+];
+
+/// `taskgram verify` (ten properties) and `taskgram traces` of the paper's program, each as
+/// a whole process of this binary: what a user waits for.
+fn paper_processes(
+    cfg: &BenchConfig,
+    reps: usize,
+    out: &mut dyn Write,
+    progress: &mut dyn Write,
+) -> Result<(), InputError> {
+    let program = scenario_program(&cfg.scenario)?;
+    let exe = std::env::current_exe()
+        .map_err(|e| InputError::Other(format!("cannot find this binary: {e}")))?;
+    let program_arg = program.display().to_string();
+    let mut verify_args = vec!["verify".to_string(), program_arg.clone()];
+    for p in PAPER_PROPERTIES {
+        verify_args.extend(["--property".to_string(), p.to_string()]);
+    }
+    let traces_args = vec!["traces".to_string(), program_arg.clone()];
+    writeln!(
+        out,
+        "
+## analysis: the paper's program ({program_arg}) as whole processes, median of {reps}
+"
+    )
+    .map_err(write_error)?;
+    let mut table = Table::start(out, &["command", "exit", "ms (whole process)"])?;
+    for (what, args) in [
+        ("`verify` of 10 properties", &verify_args),
+        ("`traces`", &traces_args),
+    ] {
+        let _ = writeln!(progress, "[analysis] {what} of {program_arg}");
+        let spawn = || std::process::Command::new(&exe).args(args).output();
+        let first = spawn().map_err(|e| InputError::Other(format!("cannot run {exe:?}: {e}")))?;
+        let code = first.status.code().unwrap_or(-1);
+        if code == 2 || code < 0 {
+            return Err(InputError::Other(format!(
+                "{what} failed: {}",
+                String::from_utf8_lossy(&first.stderr)
+            )));
+        }
+        let t = time_median(reps, spawn) / 1e3;
+        table.row([what.to_string(), code.to_string(), format!("{t:.1}")])?;
+    }
+    Ok(())
+}
+
+/// The program file a scenario runs (its `program`, relative to the scenario).
+fn scenario_program(scenario: &Path) -> Result<std::path::PathBuf, InputError> {
+    let text = std::fs::read_to_string(scenario)
+        .map_err(|e| InputError::Other(format!("cannot read {}: {e}", scenario.display())))?;
+    let table: toml::Table = text
+        .parse()
+        .map_err(|e| InputError::Other(format!("{}: {e}", scenario.display())))?;
+    let program = table
+        .get("program")
+        .and_then(toml::Value::as_str)
+        .ok_or_else(|| InputError::Other(format!("{} names no program", scenario.display())))?;
+    Ok(scenario.parent().unwrap_or(Path::new(".")).join(program))
 }
 
 /// The generated program family of `taskgram_traces::generate`, at growing sizes.
@@ -79,6 +153,7 @@ fn generated_programs(
             "productions",
             "`traces` summary ms (analysis, listing to the limit, outcome points)",
             "outcome points",
+            "`verify` of one property ms",
             "`check` of a {2n}-event trace µs",
         ],
     )?;
@@ -111,10 +186,30 @@ fn generated_programs(
             )));
         }
         let t_check = time_median(reps, || check(&a.language, &trace));
+        // Holds, and needs the whole product: a failure of the last task ends its trace.
+        let property = format!("always (¬I_T{} -> failure)", n - 1);
+        let loaded =
+            crate::input::load_program_text(Path::new("generated.task"), src.clone(), false)?;
+        let vcfg = verify::VerifyConfig {
+            properties: vec![property.clone()],
+            max_len: traces::DEFAULT_INFINITE_MAX_LEN,
+            work_limit: traces::DEFAULT_WORK_LIMIT,
+            format: Format::Text,
+        };
+        let props = verify::properties(&loaded, &vcfg, false)?;
+        let verified = || verify::check(&loaded, &props, &vcfg);
+        let results = verified()?;
+        if !results.iter().all(|(r, _)| r.holds && r.bound.is_none()) {
+            return Err(InputError::Other(format!(
+                "`{property}` should hold exactly on the generated program of {n}"
+            )));
+        }
+        let t_verify = time_median(reps, verified) / 1e3;
         table.row([
             n.to_string(),
             format!("{t_summary:.2}"),
             points.to_string(),
+            format!("{t_verify:.2}"),
             format!("{t_check:.1}"),
         ])?;
     }
