@@ -186,8 +186,13 @@ fn generated_programs(
             )));
         }
         let t_check = time_median(reps, || check(&a.language, &trace));
-        // Holds, and needs the whole product: a failure of the last task ends its trace.
-        let property = format!("always (¬I_T{} -> failure)", n - 1);
+        // Holds, and needs the whole product: the last production starts only after the one
+        // before it ended (its T's goal, its U's, or its condition false).
+        let property = format!(
+            "always (C_T{} -> once (G_T{p} or G_U{p} or ¬c))",
+            n - 1,
+            p = n.saturating_sub(2)
+        );
         let loaded =
             crate::input::load_program_text(Path::new("generated.task"), src.clone(), false)?;
         let vcfg = verify::VerifyConfig {
