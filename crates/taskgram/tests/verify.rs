@@ -227,7 +227,7 @@ fn realized_traces_are_checked_against_the_properties() {
     let (code, out, err) = taskgram(&["trace", mcap]);
     assert_eq!(code, 0, "{err}");
     assert!(
-        out.contains("properties: the realized trace violates 1 of 3 (a counterexample; `taskgram verify` says which cannot hold):\n  ends_in_success: eventually success\n"),
+        out.contains("properties: the realized trace violates 1 of 3:\n  ends_in_success: eventually success\n"),
         "{out}"
     );
 

@@ -270,11 +270,11 @@ pub fn print(
     )?;
     writeln!(out, "  {:>9}  {:>7}  event", "t (s)", "tick")?;
     for e in &r.events {
-        writeln!(
-            out,
+        let line = format!(
             "  {:>9.3}  {:>7}  {:<12} {}",
             e.time_secs, e.tick, e.label, e.detail
-        )?;
+        );
+        writeln!(out, "{}", line.trim_end())?;
     }
     writeln!(out, "end: {}", r.end.describe())?;
     match (&r.outcome, &r.point) {
@@ -330,7 +330,7 @@ pub fn print_properties(properties: &[PropertyVerdict], out: &mut dyn Write) -> 
     }
     writeln!(
         out,
-        "properties: the realized trace violates {} of {} (a counterexample; `taskgram verify` says which cannot hold):",
+        "properties: the realized trace violates {} of {}:",
         violated.len(),
         properties.len()
     )?;
