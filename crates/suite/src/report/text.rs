@@ -353,12 +353,19 @@ fn write_coverage(c: &Coverage, out: &mut dyn Write) -> io::Result<()> {
     Ok(())
 }
 
+/// One property of a program over the suite's runs, in the program's order.
+struct PropertyRuns<'a> {
+    name: &'a str,
+    formula: &'a str,
+    checked: usize,
+    violated: Vec<&'a str>,
+}
+
 /// Each program's properties over the runs that checked them: held on every run, or
 /// the runs whose realized trace violates it (each a counterexample `taskgram verify`
 /// predicts). Programs without properties are left out.
 fn write_properties(runs: &[ScenarioResult], out: &mut dyn Write) -> io::Result<()> {
-    // program → property (in file order) → (formula, checked runs, violating runs)
-    let mut programs: Vec<(&str, Vec<(&str, &str, usize, Vec<&str>)>)> = Vec::new();
+    let mut programs: Vec<(&str, Vec<PropertyRuns>)> = Vec::new();
     for r in runs {
         let Some(program) = r.program.as_deref() else {
             continue;
@@ -375,17 +382,22 @@ fn write_properties(runs: &[ScenarioResult], out: &mut dyn Write) -> io::Result<
         };
         let props = &mut programs[at].1;
         for p in &r.properties {
-            let at = match props.iter().position(|(n, ..)| *n == p.name) {
+            let at = match props.iter().position(|x| x.name == p.name) {
                 Some(i) => i,
                 None => {
-                    props.push((&p.name, &p.formula, 0, Vec::new()));
+                    props.push(PropertyRuns {
+                        name: &p.name,
+                        formula: &p.formula,
+                        checked: 0,
+                        violated: Vec::new(),
+                    });
                     props.len() - 1
                 }
             };
             let entry = &mut props[at];
-            entry.2 += 1;
+            entry.checked += 1;
             if !p.holds {
-                entry.3.push(&r.run);
+                entry.violated.push(&r.run);
             }
         }
     }
@@ -395,8 +407,18 @@ fn write_properties(runs: &[ScenarioResult], out: &mut dyn Write) -> io::Result<
             "
 properties of {program} on the realized traces:"
         )?;
-        let w = props.iter().map(|p| p.0.chars().count()).max().unwrap_or(0);
-        for (name, formula, checked, violated) in props {
+        let w = props
+            .iter()
+            .map(|p| p.name.chars().count())
+            .max()
+            .unwrap_or(0);
+        for PropertyRuns {
+            name,
+            formula,
+            checked,
+            violated,
+        } in props
+        {
             let verdict = if violated.is_empty() {
                 let s = if checked == 1 { "" } else { "s" };
                 format!(
