@@ -46,6 +46,9 @@ has "$out/run.txt" /plots/margin/G_R Scalars:scalars
 has "$out/run.txt" /events TextLog:level
 has "$out/run.txt" /active_task StateChange:state
 has "$out/run.txt" /run/program TextDocument:text
+has "$out/run.txt" /program_graph GraphNodes:node_ids
+has "$out/run.txt" /program_graph GraphEdges:edges
+has "$out/run.txt" /program_graph/active GraphNodes:node_ids
 grep -q "/viewport - data columns" "$out/run.txt" || fail "no blueprint viewport"
 rerun rrd print "$out/removed.rrd" >"$out/removed.txt" 2>&1 || fail "rerun rrd print"
 has "$out/removed.txt" /world/tool Transform3D:translation

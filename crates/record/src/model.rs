@@ -81,6 +81,32 @@ pub struct RunHeader {
     pub sensor_frame: String,
     /// Free-form key/value pairs (seed, taskgram version, ...).
     pub metadata: Vec<(String, String)>,
+    /// The program drawn as a graph (its Recursive Transition Network), for a
+    /// viewer's graph view; empty when the caller has none.
+    pub program_graph: ProgramGraph,
+}
+
+/// A program as a graph a viewer can draw, laid out by the caller: plain data,
+/// so that this crate needs nothing of the program's own types.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ProgramGraph {
+    pub nodes: Vec<ProgramNode>,
+    /// `(from, to)` by node id, directed.
+    pub edges: Vec<(String, String)>,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct ProgramNode {
+    /// Unique in the graph and stable between runs of the same program.
+    pub id: String,
+    /// What to draw: `C_P`, `t2`, `¬I_Q`.
+    pub label: String,
+    /// The task whose servo runs while the program is at this node (a servo box
+    /// or a composite task's call): the node is active while the task is among
+    /// [`TickSample::active_tasks`].
+    pub task: Option<String>,
+    /// Where to draw it, in the graph view's units (x right, y down).
+    pub position: [f32; 2],
 }
 
 /// Kinds of trace events (spec Section 1).

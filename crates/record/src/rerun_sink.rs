@@ -16,10 +16,14 @@
 //! | `plots/joints/<joint>` | `Scalars`, joint position in rad | every logged tick |
 //! | `events` | `TextLog`, failures at level ERROR | every trace event |
 //! | `active_task` | `StateChange` (the active tasks, outermost first) | when they change |
+//! | `program_graph` | `GraphEdges` (directed) and `GraphNodes` (ids, labels, positions) of the header's [`ProgramGraph`](crate::ProgramGraph) | static |
+//! | `program_graph` | `GraphNodes` colours: the labels of the active tasks' nodes in [`ACTIVE_NODE_COLOR`] | when the active tasks change |
+//! | `program_graph/active` | `GraphNodes`: a dot of [`ACTIVE_NODE_COLOR`] over each active node (same id, no label); none when idle | when the active tasks change |
 //! | `run/program`, `run/files/<name>`, `run/summary` | `TextDocument` | static / at the end |
 //!
-//! The blueprint (sent first in the file) opens a 3D view of `world` beside
-//! the force plot, the margin plot, the active-task timeline and the event log.
+//! The blueprint (sent first in the file) opens a 3D view of `world` with the
+//! program's graph under it, beside the force plot, the margin plot, the
+//! active-task timeline and the event log.
 //!
 //! # Cost
 //!
@@ -43,7 +47,8 @@ use std::ffi::OsString;
 use std::path::{Path, PathBuf};
 
 use rerun::blueprint::{
-    Blueprint, Horizontal, Spatial3DView, StateTimelineView, TextLogView, TimeSeriesView, Vertical,
+    Blueprint, BlueprintPanel, GraphView, Horizontal, SelectionPanel, Spatial3DView,
+    StateTimelineView, TextLogView, TimePanel, TimeSeriesView, Vertical,
 };
 use rerun::{EntityPath, EntityPathPart, RecordingStream};
 
@@ -68,6 +73,17 @@ pub const BATCH_SECS: f64 = 1.0;
 pub const TIMELINE_SIM_TIME: &str = "sim_time";
 /// The timeline of control ticks.
 pub const TIMELINE_TICK: &str = "tick";
+/// The entity of the program's graph.
+pub const PROGRAM_GRAPH: &str = "program_graph";
+/// A node of the program's graph while its task runs.
+pub const ACTIVE_NODE_COLOR: [u8; 3] = [255, 150, 20];
+/// A node of the program's graph otherwise.
+pub const IDLE_NODE_COLOR: [u8; 3] = [150, 155, 170];
+/// The entity of the dots over the active nodes.
+pub const PROGRAM_GRAPH_ACTIVE: &str = "program_graph/active";
+/// Radius of a dot over an active node, and how far above the node's centre it
+/// sits (a labelled node is drawn as its label's box), in the graph view's units.
+pub const ACTIVE_DOT: (f32, f32) = (7.0, 24.0);
 
 /// Records a run into a rerun `.rrd` file. See the [module docs](self).
 pub struct RerunRecorder {
@@ -87,6 +103,9 @@ pub struct RerunRecorder {
     tool_strip_index: usize,
     tool_path_logged_secs: Option<f64>,
     active_tasks: Option<Vec<String>>,
+    /// Per node of the header's program graph: its id, position and the task that
+    /// makes it active.
+    graph_nodes: Vec<(String, [f32; 2], Option<String>)>,
     last_tick: (u64, f64),
 }
 
@@ -146,8 +165,16 @@ fn path_of(parts: &[&str]) -> EntityPath {
 }
 
 fn blueprint() -> Blueprint {
-    Blueprint::new(Horizontal::new([
-        Spatial3DView::new("Robot").with_origin("world").into(),
+    use rerun::blueprint::components::PanelState;
+    let views = Horizontal::new([
+        Vertical::new([
+            Spatial3DView::new("Robot").with_origin("world").into(),
+            GraphView::new("Program (active task highlighted)")
+                .with_origin(PROGRAM_GRAPH)
+                .into(),
+        ])
+        .with_row_shares([3.0, 2.0])
+        .into(),
         Vertical::new([
             TimeSeriesView::new("Wrist force (N)")
                 .with_origin("plots/force")
@@ -163,7 +190,22 @@ fn blueprint() -> Blueprint {
                 .into(),
         ])
         .into(),
-    ]))
+    ])
+    .with_column_shares([1.1, 1.0]);
+    // The views get the window: the side panels start collapsed (one click opens
+    // them), the timeline is simulated time.
+    Blueprint::new(views)
+        .with_blueprint_panel(BlueprintPanel::new().with_state(PanelState::Collapsed))
+        .with_selection_panel(SelectionPanel::new().with_state(PanelState::Collapsed))
+        .with_time_panel(
+            TimePanel::new()
+                .with_state(PanelState::Collapsed)
+                .with_timeline(TIMELINE_SIM_TIME),
+        )
+}
+
+fn rgb(c: [u8; 3]) -> rerun::Color {
+    rerun::Color::from_rgb(c[0], c[1], c[2])
 }
 
 fn f32x3(v: [f64; 3]) -> [f32; 3] {
@@ -210,6 +252,7 @@ impl RerunRecorder {
             tool_strip_index: 0,
             tool_path_logged_secs: None,
             active_tasks: None,
+            graph_nodes: Vec::new(),
             last_tick: (0, 0.0),
         })
     }
@@ -323,6 +366,74 @@ impl RerunRecorder {
                 .map_err(|e| err(&e))?;
         }
         Ok(())
+    }
+
+    /// The graph's structure, static; its colours follow the active tasks.
+    fn log_program_graph(&mut self, graph: &crate::ProgramGraph) -> Result<(), RecordError> {
+        if graph.nodes.is_empty() {
+            return Ok(());
+        }
+        let rec = self.rec()?;
+        rec.log_static(
+            PROGRAM_GRAPH,
+            &rerun::GraphNodes::new(graph.nodes.iter().map(|n| n.id.as_str()))
+                .with_labels(graph.nodes.iter().map(|n| n.label.as_str()))
+                .with_positions(graph.nodes.iter().map(|n| n.position))
+                .with_show_labels(true),
+        )
+        .map_err(|e| self.error(e))?;
+        rec.log_static(
+            PROGRAM_GRAPH,
+            &rerun::GraphEdges::new(graph.edges.iter().map(|(a, b)| (a.as_str(), b.as_str())))
+                .with_directed_edges(),
+        )
+        .map_err(|e| self.error(e))?;
+        self.graph_nodes = graph
+            .nodes
+            .iter()
+            .map(|n| (n.id.clone(), n.position, n.task.clone()))
+            .collect();
+        Ok(())
+    }
+
+    /// The graph's nodes coloured for these active tasks, and a dot over each
+    /// active one.
+    fn log_active_nodes(&self, active: &[String]) -> Result<(), RecordError> {
+        if self.graph_nodes.is_empty() {
+            return Ok(());
+        }
+        let is_active: Vec<bool> = self
+            .graph_nodes
+            .iter()
+            .map(|(_, _, t)| t.as_ref().is_some_and(|t| active.contains(t)))
+            .collect();
+        let colors = rerun::GraphNodes::update_fields().with_colors(is_active.iter().map(|&a| {
+            rgb(if a {
+                ACTIVE_NODE_COLOR
+            } else {
+                IDLE_NODE_COLOR
+            })
+        }));
+        let rec = self.rec()?;
+        rec.log(PROGRAM_GRAPH, &colors).map_err(|e| self.error(e))?;
+        let on: Vec<&(String, [f32; 2], Option<String>)> = self
+            .graph_nodes
+            .iter()
+            .zip(&is_active)
+            .filter_map(|(n, &a)| a.then_some(n))
+            .collect();
+        let (radius, above) = ACTIVE_DOT;
+        let dots = if on.is_empty() {
+            rerun::GraphNodes::clear_fields()
+        } else {
+            rerun::GraphNodes::new(on.iter().map(|(id, _, _)| id.as_str()))
+                .with_positions(on.iter().map(|(_, [x, y], _)| [*x, *y - above]))
+                .with_colors(on.iter().map(|_| rgb(ACTIVE_NODE_COLOR)))
+                .with_radii(on.iter().map(|_| radius))
+                .with_show_labels(false)
+        };
+        rec.log(PROGRAM_GRAPH_ACTIVE, &dots)
+            .map_err(|e| self.error(e))
     }
 
     fn set_time(&self, tick: u64, time_secs: f64) -> Result<(), RecordError> {
@@ -450,6 +561,7 @@ impl Recorder for RerunRecorder {
             &rerun::Arrows3D::update_fields().with_colors([rerun::Color::from_rgb(230, 60, 40)]),
         )
         .map_err(err)?;
+        self.log_program_graph(&header.program_graph)?;
         self.removed = vec![false; body_paths.len()];
         let mut transform_paths = body_paths;
         transform_paths.push(path_of(&["world", "tool"]));
@@ -570,6 +682,7 @@ impl Recorder for RerunRecorder {
                     .with_radii([0.005]),
             )
             .map_err(|e| self.error(e))?;
+            self.log_active_nodes(&sample.active_tasks)?;
             self.active_tasks = Some(sample.active_tasks.clone());
         }
 

@@ -3,7 +3,7 @@
 
 use crate::{
     Body, BodyKind, EventKind, EventRecord, Geometry, Pose, PredicateRole, PredicateSample,
-    RunHeader, RunSummary, ServoCommand, Shape, TickSample,
+    ProgramGraph, RunHeader, RunSummary, ServoCommand, Shape, TickSample,
 };
 
 /// Number of bodies in [`header`]: five links and two objects.
@@ -97,6 +97,7 @@ pub fn header(dt_secs: f64) -> RunHeader {
         tool_frame: "tool".to_owned(),
         sensor_frame: "ft_sensor".to_owned(),
         metadata: vec![("seed".to_owned(), "0".to_owned())],
+        program_graph: ProgramGraph::default(),
     }
 }
 

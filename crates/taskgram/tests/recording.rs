@@ -146,14 +146,23 @@ fn a_recorded_run_reads_back_with_its_trace() {
     use rerun::log::LogMsg;
     let file = std::io::BufReader::new(std::fs::File::open(&rrd_path).unwrap());
     let mut entities = BTreeSet::new();
+    let mut graph_chunks = Vec::new();
     for msg in DecoderApp::decode_eager(file).unwrap() {
         if let LogMsg::ArrowMsg(store, arrow) = msg.unwrap()
             && store.kind() == rerun::StoreKind::Recording
         {
             let chunk = re_chunk::Chunk::from_arrow_msg(&arrow).unwrap();
             entities.insert(chunk.entity_path().to_string());
+            if chunk
+                .entity_path()
+                .to_string()
+                .starts_with("/program_graph")
+            {
+                graph_chunks.push(chunk);
+            }
         }
     }
+    check_program_graph(&graph_chunks, &printed_events);
     for e in [
         "/world/tool",
         "/world/objects/table",
@@ -165,6 +174,76 @@ fn a_recorded_run_reads_back_with_its_trace() {
     }
     assert!(entities.iter().any(|e| e.starts_with("/world/links/")));
     assert!(entities.iter().any(|e| e.starts_with("/plots/margin/")));
+}
+
+/// The program's graph in the `.rrd` (figure 1's program, run into `¬I_Q`): its 14 nodes
+/// (entry, exit, servo box and its `¬I` failure per network `t1`, `t2`, `t3`, and the
+/// calls of `t2` and `t3`) and 13 edges, static; the dot over the running task's servo
+/// box (`program_graph/active`, the node's id) from the first logged tick after its `C_t`.
+fn check_program_graph(chunks: &[re_chunk::Chunk], events: &[(String, u64)]) {
+    use rerun::GraphNodes;
+    let ids_of = GraphNodes::descriptor_node_ids().component;
+    let colors_of = GraphNodes::descriptor_colors().component;
+    let edges_of = rerun::GraphEdges::descriptor_edges().component;
+    let tick = || re_chunk::TimelineName::from("tick");
+    let mut ids: Vec<String> = Vec::new();
+    let mut edges = 0;
+    let mut recoloured = 0;
+    // (tick, the ids of the nodes with a dot), as logged.
+    let mut highlighted: Vec<(i64, Vec<String>)> = Vec::new();
+    for chunk in chunks {
+        let path = chunk.entity_path().to_string();
+        if path == "/program_graph" && chunk.is_static() {
+            for row in chunk
+                .iter_slices::<String>(ids_of)
+                .filter(|r| !r.is_empty())
+            {
+                ids = row.iter().map(|s| s.to_string()).collect();
+            }
+            // Logged once: its edges (pairs of node ids) are all the list's values.
+            if let Some(array) = chunk.components().get_array(edges_of) {
+                edges = array.values().len();
+            }
+        } else if path == "/program_graph" {
+            for colors in chunk.iter_slices::<u32>(colors_of) {
+                assert_eq!(colors.len(), 14, "a colour per node");
+                recoloured += 1;
+            }
+        } else if path == "/program_graph/active" {
+            let indices = chunk.iter_component_indices(tick(), ids_of);
+            for ((t, _), on) in indices.zip(chunk.iter_slices::<String>(ids_of)) {
+                highlighted.push((t.as_i64(), on.iter().map(|s| s.to_string()).collect()));
+            }
+        }
+    }
+    assert_eq!(ids.len(), 14, "figure 1's network has 14 nodes: {ids:?}");
+    assert_eq!(edges, 13, "and 13 edges");
+    assert_eq!(recoloured, highlighted.len(), "recoloured at every change");
+    highlighted.sort_by_key(|(t, _)| *t);
+    // What the trace says: each `C_t` makes its servo box the highlighted node.
+    let servo = |task: &str| match task {
+        "P" => "T/t1/a0/e0",
+        "Q" => "T/t2/a0/e0",
+        "R" => "T/t3/a0/e0",
+        other => panic!("no task {other} in figure 1"),
+    };
+    let starts: Vec<(&str, u64)> = events
+        .iter()
+        .filter_map(|(e, t)| e.strip_prefix("C_").map(|task| (servo(task), *t)))
+        .collect();
+    let changes: Vec<&(i64, Vec<String>)> = highlighted
+        .iter()
+        .filter(|(_, on)| !on.is_empty())
+        .collect();
+    assert_eq!(changes.len(), starts.len(), "{highlighted:?}");
+    for ((tick, on), (node, start)) in changes.into_iter().zip(starts) {
+        assert_eq!(on, &[node.to_string()], "at tick {tick}");
+        // Logged every 10th tick: the change shows at the first logged tick after it.
+        assert!(
+            (start as i64..start as i64 + 10).contains(tick),
+            "{node} highlighted at tick {tick}, started at {start}"
+        );
+    }
 }
 
 /// Everything the executor told a recorder.
