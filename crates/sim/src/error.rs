@@ -26,6 +26,24 @@ pub enum SimError {
         /// The parser's message.
         message: String,
     },
+    /// The file still holds xacro macros or substitutions (`<xacro:…>`, `${…}`, `$(…)`): it is a
+    /// xacro source, not a URDF. Refused before parsing, since urdf-rs would either fail with an
+    /// unrelated message or read `${radius}` as nothing.
+    #[error(
+        "`{}` uses xacro (line {line}, column {column}: `{construct}`): expand it with xacro first (`xacro {} > robot.urdf`)",
+        path.display(),
+        path.display()
+    )]
+    UrdfXacro {
+        /// The URDF file.
+        path: PathBuf,
+        /// 1-based line of the first xacro construct.
+        line: usize,
+        /// 1-based column (in characters) of it.
+        column: usize,
+        /// What was found there, e.g. `<xacro:include` or `${`.
+        construct: String,
+    },
     /// The URDF parses but is not a robot the simulator can build: links in a cycle, a link
     /// with two parent joints, a mass or inertia that is negative, zero or not finite.
     #[error("{}: {element}: {message}", path.display())]

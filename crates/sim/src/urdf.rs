@@ -37,6 +37,14 @@ pub(crate) fn load(
         path: path.clone(),
         source,
     })?;
+    if let Some((line, column, construct)) = find_xacro(&text) {
+        return Err(SimError::UrdfXacro {
+            path,
+            line,
+            column,
+            construct: construct.to_string(),
+        });
+    }
     let mut robot = urdf_rs::read_from_string(&text).map_err(|e| SimError::UrdfParse {
         path: path.clone(),
         message: e.to_string(),
@@ -56,6 +64,32 @@ pub(crate) fn load(
         }
     }
     Ok(ResolvedUrdf { path, robot })
+}
+
+/// The first xacro construct outside XML comments, as `(line, column, construct)`, 1-based.
+///
+/// An `xmlns:xacro` declaration alone is not one: xacro's own output often keeps it on
+/// `<robot>`, and many vendors ship such expanded files. What still needs xacro is an element
+/// of its namespace (`<xacro:macro>`, `<xacro:include>`, `<xacro:property>`) or a
+/// substitution (`${…}`, `$(find …)`, `$(arg …)`), which no URDF parser expands.
+pub(crate) fn find_xacro(text: &str) -> Option<(usize, usize, &'static str)> {
+    const CONSTRUCTS: [&str; 4] = ["<xacro:", "</xacro:", "${", "$("];
+    let mut i = 0;
+    while i < text.len() {
+        let rest = &text[i..];
+        if rest.starts_with("<!--") {
+            i += rest.find("-->").map_or(rest.len(), |end| end + 3);
+            continue;
+        }
+        if let Some(construct) = CONSTRUCTS.iter().find(|c| rest.starts_with(**c)) {
+            let before = &text[..i];
+            let line = before.matches('\n').count() + 1;
+            let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+            return Some((line, column, construct));
+        }
+        i += rest.chars().next().map_or(1, char::len_utf8);
+    }
+    None
 }
 
 /// What urdf-rs accepts but the simulator cannot build: joints naming links that do not exist
@@ -345,6 +379,22 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("taskgram-sim-{name}-{}", std::process::id()));
         std::fs::create_dir_all(&dir).expect("temp dir");
         dir
+    }
+
+    #[test]
+    fn xacro_is_found_with_its_place_and_comments_are_skipped() {
+        let text = "<robot name=\"r\" xmlns:xacro=\"http://www.ros.org/wiki/xacro\">\n\
+                    <!-- ${not_this} <xacro:nor_this/> -->\n\
+                    <link name=\"a\"/>\n  <xacro:include filename=\"arm.xacro\"/>\n</robot>\n";
+        assert_eq!(find_xacro(text), Some((4, 3, "<xacro:")));
+        let subst = "<robot name=\"r\">\n<link name=\"${prefix}base\"/>\n</robot>";
+        assert_eq!(find_xacro(subst), Some((2, 13, "${")));
+        let find = "<robot>\n<mesh filename=\"$(find pkg)/m.stl\"/>";
+        assert_eq!(find_xacro(find), Some((2, 17, "$(")));
+        // Expanded xacro output keeps the namespace declaration: that is a plain URDF.
+        let expanded = "<robot name=\"r\" xmlns:xacro=\"http://www.ros.org/wiki/xacro\">\n\
+                        <link name=\"a\"/>\n</robot>";
+        assert_eq!(find_xacro(expanded), None);
     }
 
     #[test]

@@ -170,6 +170,35 @@ fn malformed_xml_names_the_file() {
 }
 
 #[test]
+fn a_xacro_source_is_refused_before_parsing_with_its_line() {
+    let dir = scratch("xacro");
+    let text = urdf_with_mesh("meshes/arm.stl").replacen(
+        "<link name=\"tip\"/>",
+        "<xacro:property name=\"r\" value=\"0.05\"/>\n  <link name=\"tip\"/>",
+        1,
+    );
+    let line = text
+        .lines()
+        .position(|l| l.contains("<xacro:property"))
+        .expect("the macro is in the text")
+        + 1;
+    std::fs::write(dir.join("arm.urdf.xacro"), text).expect("write");
+    let err = Sim::new(&spec_for(Path::new("arm.urdf.xacro")), &dir).expect_err("xacro");
+    let message = err.to_string();
+    println!("{message}");
+    assert!(
+        matches!(err, SimError::UrdfXacro { line: l, .. } if l == line),
+        "{err:?}"
+    );
+    assert!(message.contains(&format!("(line {line}")), "{message}");
+    assert!(
+        message.contains("expand it with xacro first (`xacro "),
+        "{message}"
+    );
+    assert!(message.contains("arm.urdf.xacro"), "{message}");
+}
+
+#[test]
 fn missing_urdf_names_the_file() {
     let dir = scratch("absent");
     let err = Sim::new(&spec_for(Path::new("absent.urdf")), &dir).expect_err("no file");
