@@ -256,6 +256,7 @@ impl Sim {
         let Some((mb, _)) = self.world.multibody_joints.get_mut(handle) else {
             return;
         };
+        let mut targets = Vec::with_capacity(n);
         for (i, joint) in self.robot.joints.iter_mut().enumerate() {
             let mut max_effort = joint.max_effort;
             if joint.is_finger {
@@ -280,12 +281,25 @@ impl Sim {
             if let Some([lower, upper]) = joint.limits {
                 joint.target_pos = joint.target_pos.clamp(lower, upper);
             }
+            targets.push((joint.target_pos, joint.target_vel, max_effort));
+        }
+        // A `<mimic>` joint obeys its leader's target, not a command of its own.
+        for i in 0..targets.len() {
+            if let Some(m) = self.robot.joints[i].mimic {
+                let (leader_pos, leader_vel, _) = targets[m.leader];
+                targets[i].0 = m.of(leader_pos);
+                targets[i].1 = leader_vel * m.multiplier;
+                self.robot.joints[i].target_pos = targets[i].0;
+                self.robot.joints[i].target_vel = targets[i].1;
+            }
+        }
+        for (joint, (target_pos, target_vel, max_effort)) in self.robot.joints.iter().zip(targets) {
             if let Some(link) = mb.link_mut(joint.link_id) {
                 let axis = joint.axis();
                 link.joint.data.set_motor(
                     axis,
-                    f32_of(joint.target_pos),
-                    f32_of(joint.target_vel),
+                    f32_of(target_pos),
+                    f32_of(target_vel),
                     f32_of(stiffness),
                     f32_of(damping),
                 );

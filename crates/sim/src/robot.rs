@@ -47,6 +47,8 @@ pub(crate) struct ActuatedJoint {
     pub(crate) frame_in_child: Isometry3<f64>,
     pub(crate) on_tool_chain: bool,
     pub(crate) is_finger: bool,
+    /// The URDF's `<mimic>`: this joint follows another (`q = leader × multiplier + offset`).
+    pub(crate) mimic: Option<Mimic>,
     pub(crate) target_pos: f64,
     pub(crate) target_vel: f64,
 }
@@ -65,6 +67,21 @@ impl ActuatedJoint {
     }
 }
 
+/// A `<mimic joint="…" multiplier="…" offset="…">`, resolved to the leader's index.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Mimic {
+    /// The followed joint, an index into the robot's movable joints.
+    pub(crate) leader: usize,
+    pub(crate) multiplier: f64,
+    pub(crate) offset: f64,
+}
+
+impl Mimic {
+    pub(crate) fn of(&self, leader_value: f64) -> f64 {
+        leader_value * self.multiplier + self.offset
+    }
+}
+
 /// Where a URDF link's frame is: a rapier body and the link's pose in that body's frame.
 #[derive(Debug, Clone)]
 pub(crate) struct LinkFrame {
@@ -80,6 +97,8 @@ pub(crate) struct RobotModel {
     pub(crate) joints: Vec<ActuatedJoint>,
     /// Every link with a rapier body, by URDF name, in URDF order.
     pub(crate) link_bodies: Vec<(String, RigidBodyHandle)>,
+    /// Every URDF link's frame, frame-only links included, in URDF order.
+    pub(crate) link_frames: Vec<(String, LinkFrame)>,
     pub(crate) tool: LinkFrame,
     pub(crate) sensor: LinkFrame,
     /// The URDF's transform from the sensor frame to the tool frame, when only fixed joints lie
@@ -138,12 +157,26 @@ impl RobotModel {
             ..UrdfLoaderOptions::default()
         };
         // Mesh filenames are absolute after resolution, so the mesh directory is irrelevant.
-        let urdf_robot = UrdfRobot::from_robot(robot, options, Path::new(""));
+        let mut urdf_robot = UrdfRobot::from_robot(robot, options, Path::new(""));
         let link_names: Vec<String> = urdf_robot
             .links
             .iter()
             .map(|l| robot.links[l.urdf_link_index].name.clone())
             .collect();
+        // Every body where the URDF puts its link with all joints at zero. The converter
+        // places bodies by walking its joints from the roots, but when it squeezes away an
+        // empty root link (`base`, `world`) it drops that link's fixed joint too, and its
+        // child then stands at the base pose, not at the joint's origin: the Kinova's
+        // `base` → `j2s6s200_link_base` joint turns a quarter turn about z, and without this
+        // every link of that arm was a quarter turn about the base off (its end effector
+        // 0.2–0.4 m away from where the URDF puts it). The joints' own frames are relative,
+        // so only these start poses needed fixing.
+        for (link, name) in urdf_robot.links.iter_mut().zip(&link_names) {
+            if let Some(zero) = zero_frames.get(name) {
+                link.body
+                    .set_position(pose_from_na(&(base_pose * zero)), false);
+            }
+        }
         let joint_sources: Vec<usize> = urdf_robot
             .joints
             .iter()
@@ -184,6 +217,11 @@ impl RobotModel {
             link_name: format!("{link} (frame-only link with no body to attach to)"),
             role,
         };
+        let link_frames: Vec<(String, LinkFrame)> = robot
+            .links
+            .iter()
+            .filter_map(|l| Some((l.name.clone(), frame_of(&l.name)?)))
+            .collect();
         let tool = frame_of(&rs.tool_link).ok_or_else(|| missing(&rs.tool_link, "tool"))?;
         let sensor = frame_of(&rs.sensor_link).ok_or_else(|| missing(&rs.sensor_link, "sensor"))?;
         let sensor_from_tool = (clusters.get(&rs.sensor_link) == clusters.get(&rs.tool_link))
@@ -246,15 +284,22 @@ impl RobotModel {
                 frame_in_child: pose_to_na(&link.joint.data.local_frame2),
                 on_tool_chain: tool_chain.contains(&joint.child.link),
                 is_finger: prismatic && beyond_sensor.contains(&joint.child.link),
+                mimic: None,
                 target_pos: 0.0,
                 target_vel: 0.0,
             });
         }
         let joint_handle =
             joint_handle.ok_or_else(|| invalid("robot.urdf", "the robot has no movable joint"))?;
+        resolve_mimics(&path, robot, &mut joints)?;
 
         let initial = initial_positions(&rs.initial_joints, &joints, &path)?;
-        let initial = initial_within_limits(&path, &joints, initial)?;
+        let mut initial = initial_within_limits(&path, &joints, initial)?;
+        for (i, joint) in joints.iter().enumerate() {
+            if let Some(m) = joint.mimic {
+                initial[i] = m.of(initial[m.leader]);
+            }
+        }
         set_initial_configuration(world, joint_handle, &mut joints, &initial)?;
 
         let robot_bodies: Vec<RigidBodyHandle> = handles.links.iter().map(|l| l.body).collect();
@@ -266,6 +311,7 @@ impl RobotModel {
                 .into_iter()
                 .zip(handles.links.iter().map(|l| l.body))
                 .collect(),
+            link_frames,
             tool,
             sensor,
             sensor_from_tool,
@@ -274,6 +320,64 @@ impl RobotModel {
             robot_bodies,
         })
     }
+}
+
+/// Reads every `<mimic>` of the URDF into the joint that carries it. A mimic of a joint that
+/// is not movable, or of a joint that itself mimics another, is refused: rapier has no such
+/// constraint, and the servo that makes a follower obey takes its target from a free joint.
+fn resolve_mimics(
+    path: &Path,
+    robot: &rapier3d_urdf::urdf_rs::Robot,
+    joints: &mut [ActuatedJoint],
+) -> Result<(), SimError> {
+    for joint in &robot.joints {
+        let Some(mimic) = &joint.mimic else {
+            continue;
+        };
+        let Some(follower) = joints.iter().position(|j| j.name == joint.name) else {
+            continue;
+        };
+        let element = format!("joint `{}`", joint.name);
+        let refuse = |message: String| SimError::UrdfInvalid {
+            path: path.to_path_buf(),
+            element: element.clone(),
+            message,
+        };
+        let Some(leader) = joints.iter().position(|j| j.name == mimic.joint) else {
+            return Err(refuse(format!(
+                "mimics `{}`, which is not a movable joint of the robot",
+                mimic.joint
+            )));
+        };
+        let multiplier = mimic.multiplier.unwrap_or(1.0);
+        let offset = mimic.offset.unwrap_or(0.0);
+        if leader == follower || !multiplier.is_finite() || !offset.is_finite() {
+            return Err(refuse(format!(
+                "has an impossible mimic (joint `{}`, multiplier {multiplier}, offset {offset})",
+                mimic.joint
+            )));
+        }
+        joints[follower].mimic = Some(Mimic {
+            leader,
+            multiplier,
+            offset,
+        });
+    }
+    for joint in joints.iter() {
+        if let Some(m) = joint.mimic
+            && joints[m.leader].mimic.is_some()
+        {
+            return Err(SimError::UrdfInvalid {
+                path: path.to_path_buf(),
+                element: format!("joint `{}`", joint.name),
+                message: format!(
+                    "mimics `{}`, which itself mimics another joint; mimic a free joint",
+                    joints[m.leader].name
+                ),
+            });
+        }
+    }
+    Ok(())
 }
 
 /// The initial joint positions the spec asks for, in `joints` order (zero where not named).
@@ -393,6 +497,25 @@ impl Sim {
         self.link_pose(&self.robot.sensor)
     }
 
+    /// World pose of the URDF link `link`'s frame (any link, frame-only ones included), or
+    /// `None` if the URDF has no such link.
+    pub fn urdf_link_pose(&self, link: &str) -> Option<Isometry3<f64>> {
+        self.robot
+            .link_frames
+            .iter()
+            .find(|(name, _)| name == link)
+            .map(|(_, frame)| self.link_pose(frame))
+    }
+
+    /// The names of the URDF's links, in file order.
+    pub fn urdf_link_names(&self) -> Vec<String> {
+        self.robot
+            .link_frames
+            .iter()
+            .map(|(name, _)| name.clone())
+            .collect()
+    }
+
     /// The tool frame in the F/T sensor's frame (`sensor_from_tool`), with which the sensor's
     /// torque is shifted to the tool point ([`crate::Wrench`]). When only fixed joints lie
     /// between them (the usual wrist sensor and tool), this is the URDF's constant transform;
@@ -490,6 +613,16 @@ impl Sim {
             };
             jacobian.fixed_view_mut::<3, 1>(0, c).copy_from(&linear);
             jacobian.fixed_view_mut::<3, 1>(3, c).copy_from(&angular);
+        }
+        // A follower moves with its leader: its column counts for the leader, and a velocity
+        // asked of it would be overridden by the mimic anyway.
+        for (c, joint) in self.robot.joints.iter().enumerate() {
+            if let Some(m) = joint.mimic {
+                let follower = jacobian.column(c).into_owned();
+                let mut leader = jacobian.column_mut(m.leader);
+                leader += follower * m.multiplier;
+                jacobian.column_mut(c).fill(0.0);
+            }
         }
         jacobian
     }
