@@ -403,6 +403,18 @@ impl Scenario {
                 "E0421",
                 e.to_string(),
             ),
+            SimError::StartOverlap {
+                other,
+                other_is_object,
+                ..
+            } => {
+                let mut p = vec!["world".into()];
+                match objects(other).filter(|_| *other_is_object) {
+                    Some(i) => p.extend(["objects".into(), i]),
+                    None => p.extend(["robot".into(), "initial_joints".into()]),
+                }
+                (p, "E0422", e.to_string())
+            }
             SimError::DuplicateObject { object } => {
                 let mut p = vec!["world".into(), "objects".into()];
                 p.extend(objects(object));

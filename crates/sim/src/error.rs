@@ -192,6 +192,32 @@ pub enum SimError {
         /// Rapier's panic message and the place in its source.
         message: String,
     },
+    /// In the start configuration two robot links not joined by a joint, or a link and a world
+    /// object, overlap (see [`crate::Sim::start_overlaps`]): rapier would push them apart at
+    /// the first step with an impulse. `link`/`other` is the deepest pair.
+    #[error(
+        "at the start, link `{link}` and {} `{other}` overlap by {:.1} mm{}: {}",
+        if *other_is_object { "object" } else { "link" },
+        depth_m * 1e3,
+        if others.is_empty() { String::new() } else { format!(" (and {})", others.join(", ")) },
+        if *other_is_object {
+            "move the object or change the robot's initial_joints"
+        } else {
+            "change the robot's initial_joints"
+        }
+    )]
+    StartOverlap {
+        /// The robot link of the deepest overlap.
+        link: String,
+        /// The other link, or the object.
+        other: String,
+        /// Whether `other` is a world object.
+        other_is_object: bool,
+        /// How deep they interpenetrate, m.
+        depth_m: f64,
+        /// The other overlaps, shallower, already worded.
+        others: Vec<String>,
+    },
     /// A gripper command was given to a robot without a gripper.
     #[error("the robot has no gripper (no prismatic joint beyond the F/T sensor)")]
     NoGripper,

@@ -102,6 +102,7 @@ impl Sim {
             sim.add_object(object)?;
         }
         sim.refresh_queries();
+        sim.check_start_overlaps()?;
         Ok(sim)
     }
 

@@ -292,7 +292,12 @@ fn a_start_value_beyond_a_joints_limits_is_refused_with_the_limits() {
     // The limits themselves are allowed.
     spec.robot.initial_joints =
         InitialJoints::Named([("elbow_joint".to_string(), std::f64::consts::PI)].into());
-    assert!(Sim::new(&spec, Path::new(".")).is_ok());
+    // (the elbow at π with the shoulder at 0 folds the forearm onto the upper arm, refused as
+    // an overlap, not for its limits: `start_overlaps.rs` has that case)
+    match Sim::new(&spec, Path::new(".")) {
+        Ok(_) | Err(SimError::StartOverlap { .. }) => {}
+        Err(e) => panic!("the elbow at π is within its limits: {e}"),
+    }
 }
 
 #[test]

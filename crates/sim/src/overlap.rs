@@ -1,0 +1,119 @@
+//! The start configuration checked before the run: no two robot links that are not joined by
+//! a joint overlap, and no link overlaps a world object.
+//!
+//! Rapier would resolve such an overlap at the first step with a contact impulse (a
+//! kilonewton on the UR5e's forearm folded into its base), which a user then sees as a
+//! force spike or a jump, not as the bad `initial_joints` or object placement it is.
+
+use std::collections::HashSet;
+
+use rapier3d::dynamics::RigidBodyHandle;
+use rapier3d::geometry::ColliderHandle;
+use rapier3d::parry::query;
+
+use crate::error::SimError;
+use crate::sim::Sim;
+
+/// Overlaps up to this depth are tolerated at the start, m: a tool resting on a surface or a
+/// link modelled flush with its neighbour touches without pushing.
+pub const START_OVERLAP_TOLERANCE_M: f64 = 1e-3;
+
+/// One overlap found at the start: `first` is always a robot link.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StartOverlap {
+    /// The robot link.
+    pub link: String,
+    /// The other link or the object.
+    pub other: String,
+    /// Whether `other` is a world object (otherwise a robot link).
+    pub other_is_object: bool,
+    /// How deep the two interpenetrate, m.
+    pub depth_m: f64,
+}
+
+impl Sim {
+    /// Every overlap deeper than [`START_OVERLAP_TOLERANCE_M`] between robot links not joined
+    /// by a joint, or between a link and an object, deepest first.
+    pub fn start_overlaps(&self) -> Vec<StartOverlap> {
+        let mut adjacent: HashSet<(RigidBodyHandle, RigidBodyHandle)> = HashSet::new();
+        let mb = self.multibody();
+        for link in mb.links() {
+            if let Some(parent) = link.parent_id().and_then(|p| mb.link(p)) {
+                let (a, b) = (link.rigid_body_handle(), parent.rigid_body_handle());
+                adjacent.insert((a, b));
+                adjacent.insert((b, a));
+            }
+        }
+        let robot: Vec<(RigidBodyHandle, ColliderHandle)> = self
+            .robot
+            .link_bodies
+            .iter()
+            .filter_map(|(_, body)| Some((*body, self.world.bodies.get(*body)?)))
+            .flat_map(|(body, rb)| rb.colliders().iter().map(move |c| (body, *c)))
+            .collect();
+        let objects: Vec<(RigidBodyHandle, ColliderHandle)> = self
+            .objects
+            .values()
+            .map(|o| (o.body, o.collider))
+            .collect();
+
+        let mut found = Vec::new();
+        for (i, &(body1, c1)) in robot.iter().enumerate() {
+            let others = robot[i + 1..]
+                .iter()
+                .filter(|(body2, _)| *body2 != body1 && !adjacent.contains(&(body1, *body2)))
+                .map(|o| (o, false))
+                .chain(objects.iter().map(|o| (o, true)));
+            for (&(_, c2), other_is_object) in others {
+                let Some(depth) = self.penetration(c1, c2) else {
+                    continue;
+                };
+                let name = |c| self.collider_names.get(&c).cloned().unwrap_or_default();
+                found.push(StartOverlap {
+                    link: name(c1),
+                    other: name(c2),
+                    other_is_object,
+                    depth_m: depth,
+                });
+            }
+        }
+        found.sort_by(|a, b| b.depth_m.total_cmp(&a.depth_m));
+        found
+    }
+
+    /// How deep colliders `a` and `b` interpenetrate, if deeper than the tolerance.
+    fn penetration(&self, a: ColliderHandle, b: ColliderHandle) -> Option<f64> {
+        let (ca, cb) = (self.world.colliders.get(a)?, self.world.colliders.get(b)?);
+        let contact = query::contact(ca.position(), ca.shape(), cb.position(), cb.shape(), 0.0)
+            .ok()
+            .flatten()?;
+        let depth = -f64::from(contact.dist);
+        (depth > START_OVERLAP_TOLERANCE_M).then_some(depth)
+    }
+
+    /// [`Sim::start_overlaps`] as the error that refuses the world, if there is any.
+    pub(crate) fn check_start_overlaps(&self) -> Result<(), SimError> {
+        let overlaps = self.start_overlaps();
+        let Some(deepest) = overlaps.first() else {
+            return Ok(());
+        };
+        Err(SimError::StartOverlap {
+            link: deepest.link.clone(),
+            other: deepest.other.clone(),
+            other_is_object: deepest.other_is_object,
+            depth_m: deepest.depth_m,
+            others: overlaps[1..]
+                .iter()
+                .map(|o| {
+                    let kind = if o.other_is_object { "object" } else { "link" };
+                    format!(
+                        "link `{}` and {kind} `{}` by {:.1} mm",
+                        o.link,
+                        o.other,
+                        o.depth_m * 1e3
+                    )
+                })
+                .collect(),
+        })
+    }
+}
