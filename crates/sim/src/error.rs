@@ -26,6 +26,24 @@ pub enum SimError {
         /// The parser's message.
         message: String,
     },
+    /// The file still holds xacro macros or substitutions (`<xacro:…>`, `${…}`, `$(…)`): it is a
+    /// xacro source, not a URDF. Refused before parsing, since urdf-rs would either fail with an
+    /// unrelated message or read `${radius}` as nothing.
+    #[error(
+        "`{}` uses xacro (line {line}, column {column}: `{construct}`): expand it with xacro first (`xacro {} > robot.urdf`)",
+        path.display(),
+        path.display()
+    )]
+    UrdfXacro {
+        /// The URDF file.
+        path: PathBuf,
+        /// 1-based line of the first xacro construct.
+        line: usize,
+        /// 1-based column (in characters) of it.
+        column: usize,
+        /// What was found there, e.g. `<xacro:include` or `${`.
+        construct: String,
+    },
     /// The URDF parses but is not a robot the simulator can build: links in a cycle, a link
     /// with two parent joints, a mass or inertia that is negative, zero or not finite.
     #[error("{}: {element}: {message}", path.display())]
@@ -173,6 +191,32 @@ pub enum SimError {
         time_secs: f64,
         /// Rapier's panic message and the place in its source.
         message: String,
+    },
+    /// In the start configuration two robot links not joined by a joint, or a link and a world
+    /// object, overlap (see [`crate::Sim::start_overlaps`]): rapier would push them apart at
+    /// the first step with an impulse. `link`/`other` is the deepest pair.
+    #[error(
+        "at the start, link `{link}` and {} `{other}` overlap by {:.1} mm{}: {}",
+        if *other_is_object { "object" } else { "link" },
+        depth_m * 1e3,
+        if others.is_empty() { String::new() } else { format!(" (and {})", others.join(", ")) },
+        if *other_is_object {
+            "move the object or change the robot's initial_joints"
+        } else {
+            "change the robot's initial_joints"
+        }
+    )]
+    StartOverlap {
+        /// The robot link of the deepest overlap.
+        link: String,
+        /// The other link, or the object.
+        other: String,
+        /// Whether `other` is a world object.
+        other_is_object: bool,
+        /// How deep they interpenetrate, m.
+        depth_m: f64,
+        /// The other overlaps, shallower, already worded.
+        others: Vec<String>,
     },
     /// A gripper command was given to a robot without a gripper.
     #[error("the robot has no gripper (no prismatic joint beyond the F/T sensor)")]

@@ -170,6 +170,35 @@ fn malformed_xml_names_the_file() {
 }
 
 #[test]
+fn a_xacro_source_is_refused_before_parsing_with_its_line() {
+    let dir = scratch("xacro");
+    let text = urdf_with_mesh("meshes/arm.stl").replacen(
+        "<link name=\"tip\"/>",
+        "<xacro:property name=\"r\" value=\"0.05\"/>\n  <link name=\"tip\"/>",
+        1,
+    );
+    let line = text
+        .lines()
+        .position(|l| l.contains("<xacro:property"))
+        .expect("the macro is in the text")
+        + 1;
+    std::fs::write(dir.join("arm.urdf.xacro"), text).expect("write");
+    let err = Sim::new(&spec_for(Path::new("arm.urdf.xacro")), &dir).expect_err("xacro");
+    let message = err.to_string();
+    println!("{message}");
+    assert!(
+        matches!(err, SimError::UrdfXacro { line: l, .. } if l == line),
+        "{err:?}"
+    );
+    assert!(message.contains(&format!("(line {line}")), "{message}");
+    assert!(
+        message.contains("expand it with xacro first (`xacro "),
+        "{message}"
+    );
+    assert!(message.contains("arm.urdf.xacro"), "{message}");
+}
+
+#[test]
 fn missing_urdf_names_the_file() {
     let dir = scratch("absent");
     let err = Sim::new(&spec_for(Path::new("absent.urdf")), &dir).expect_err("no file");
@@ -263,7 +292,12 @@ fn a_start_value_beyond_a_joints_limits_is_refused_with_the_limits() {
     // The limits themselves are allowed.
     spec.robot.initial_joints =
         InitialJoints::Named([("elbow_joint".to_string(), std::f64::consts::PI)].into());
-    assert!(Sim::new(&spec, Path::new(".")).is_ok());
+    // (the elbow at π with the shoulder at 0 folds the forearm onto the upper arm, refused as
+    // an overlap, not for its limits: `start_overlaps.rs` has that case)
+    match Sim::new(&spec, Path::new(".")) {
+        Ok(_) | Err(SimError::StartOverlap { .. }) => {}
+        Err(e) => panic!("the elbow at π is within its limits: {e}"),
+    }
 }
 
 #[test]
