@@ -58,19 +58,6 @@ pub(super) fn section(
     bundled_long_traces(cfg, reps, out, progress)
 }
 
-/// Eight properties of figure 1's program given on the command line, beside its own two:
-/// `verify` checks ten. Each one holds or has a counterexample; none is trivial.
-pub const PAPER_PROPERTIES: [&str; 8] = [
-    "eventually (success or failure or nonterminating)",
-    "always (G_R -> historically (not ¬I_P and not ¬I_Q))",
-    "always (C_R -> once G_P and once G_Q)",
-    "eventually success",
-    "always not ¬I_R",
-    "always (C_Q -> eventually G_Q)",
-    "always (C_Q -> (not C_R) until G_Q)",
-    "always (¬I_P -> next false)",
-];
-
 /// `taskgram verify` (ten properties) and `taskgram traces` of the paper's program, each as
 /// a whole process of this binary: what a user waits for.
 fn paper_processes(
@@ -84,7 +71,7 @@ fn paper_processes(
         .map_err(|e| InputError::Other(format!("cannot find this binary: {e}")))?;
     let program_arg = program.display().to_string();
     let mut verify_args = vec!["verify".to_string(), program_arg.clone()];
-    for p in PAPER_PROPERTIES {
+    for p in taskgram_traces::generate::PAPER_PROPERTIES {
         verify_args.extend(["--property".to_string(), p.to_string()]);
     }
     let traces_args = vec!["traces".to_string(), program_arg.clone()];
@@ -186,13 +173,7 @@ fn generated_programs(
             )));
         }
         let t_check = time_median(reps, || check(&a.language, &trace));
-        // Holds, and needs the whole product: the last production starts only after the one
-        // before it ended (its T's goal, its U's, or its condition false).
-        let property = format!(
-            "always (C_T{} -> once (G_T{p} or G_U{p} or ¬c))",
-            n - 1,
-            p = n.saturating_sub(2)
-        );
+        let property = taskgram_traces::generate::chain_property(n);
         let loaded =
             crate::input::load_program_text(Path::new("generated.task"), src.clone(), false)?;
         let vcfg = verify::VerifyConfig {
