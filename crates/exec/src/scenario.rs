@@ -227,6 +227,64 @@ pub fn span_of(text: &str, path: &[&str]) -> Option<Span> {
     Some(Span::new(span.start, span.end))
 }
 
+/// Parse and validate a scenario file, without its program.
+fn parse(path: &Path, text: &str) -> Result<(ScenarioFile, Source), LoadError> {
+    let source = Source::new(path.display().to_string(), text.to_string());
+    let file: ScenarioFile = toml::from_str(text).map_err(|e| {
+        let span = e
+            .span()
+            .map(|r| Span::new(r.start, r.end))
+            .unwrap_or_default();
+        LoadError::at(&source, span, "E0400", e.message().trim().to_string())
+    })?;
+    validate(&file, &source)?;
+    Ok((file, source))
+}
+
+/// The cell a scenario's program runs in: the world's objects, those its faults add, and
+/// the monitors' mode (the file's, unless `options` override it).
+fn cell(file: &ScenarioFile, options: LoadOptions) -> Cell {
+    let added = file.faults.iter().filter_map(|f| match f {
+        Fault::Add { object, .. } => Some(object),
+        _ => None,
+    });
+    let mode = options.monitors.unwrap_or(file.monitors.mode);
+    Cell::of_world(&file.world, added, mode)
+}
+
+/// Says where sensed mode came from, under each refusal of an oracle predicate (E0360).
+fn sensed_origin(diagnostics: &mut [Diagnostic], path: &Path, options: LoadOptions) {
+    let origin = match options.monitors {
+        Some(_) => "`--sensed` asks for sensed monitors".to_string(),
+        None => format!(
+            "the scenario asks for sensed monitors: `[monitors] mode = \"sensed\"` in {}",
+            path.display()
+        ),
+    };
+    for d in diagnostics.iter_mut().filter(|d| d.code == "E0360") {
+        *d = d.clone().with_note(origin.clone());
+    }
+}
+
+/// Check `program` (any program, not necessarily the scenario's own) against the world of
+/// the scenario at `path`: [`vocab::check`] in that scenario's cell, so object names are
+/// checked, and in sensed mode what only the simulator knows is refused. A scenario that
+/// does not load is the error; the program's problems are the diagnostics returned.
+pub fn check_in_world(
+    path: &Path,
+    options: LoadOptions,
+    program: &Program,
+) -> Result<Vec<Diagnostic>, LoadError> {
+    let text = std::fs::read_to_string(path).map_err(|source| LoadError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let (file, _) = parse(path, &text)?;
+    let mut diagnostics = vocab::check(program, &cell(&file, options));
+    sensed_origin(&mut diagnostics, path, options);
+    Ok(diagnostics)
+}
+
 impl Scenario {
     pub fn load(path: &Path) -> Result<Scenario, LoadError> {
         Scenario::load_with(path, LoadOptions::default())
@@ -249,16 +307,8 @@ impl Scenario {
         text: String,
         options: LoadOptions,
     ) -> Result<Scenario, LoadError> {
-        let source = Source::new(path.display().to_string(), text.clone());
-        let file: ScenarioFile = toml::from_str(&text).map_err(|e| {
-            let span = e
-                .span()
-                .map(|r| Span::new(r.start, r.end))
-                .unwrap_or_default();
-            LoadError::at(&source, span, "E0400", e.message().trim().to_string())
-        })?;
+        let (file, source) = parse(path, &text)?;
         let dir = path.parent().unwrap_or(Path::new("."));
-        validate(&file, &source)?;
         let program_path = dir.join(&file.program);
         let program_text = std::fs::read_to_string(&program_path).map_err(|e| {
             let span = span_of(&text, &["program"]).unwrap_or_default();
@@ -277,24 +327,9 @@ impl Scenario {
                     diagnostics,
                 }
             })?;
-        let added = file.faults.iter().filter_map(|f| match f {
-            Fault::Add { object, .. } => Some(object),
-            _ => None,
-        });
-        let mode = options.monitors.unwrap_or(file.monitors.mode);
-        let cell = Cell::of_world(&file.world, added, mode);
+        let cell = cell(&file, options);
         let plans = vocab::compile(&program, &cell).map_err(|mut diagnostics| {
-            // Say where sensed mode came from, under each refusal.
-            let origin = match options.monitors {
-                Some(_) => "`--sensed` asks for sensed monitors".to_string(),
-                None => format!(
-                    "the scenario asks for sensed monitors: `[monitors] mode = \"sensed\"` in {}",
-                    path.display()
-                ),
-            };
-            for d in diagnostics.iter_mut().filter(|d| d.code == "E0360") {
-                *d = d.clone().with_note(origin.clone());
-            }
+            sensed_origin(&mut diagnostics, path, options);
             LoadError::Diagnostics {
                 file: program_source.clone(),
                 diagnostics,

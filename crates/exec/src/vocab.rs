@@ -17,7 +17,7 @@ mod ir;
 pub mod table;
 pub mod usage;
 
-pub use compile::{Cell, compile};
+pub use compile::{Cell, Objects, check, compile};
 pub use ir::{
     AXIS_NAMES, Actuator, AxisLaw, Body, CPred, Channel, DEFAULT_MAX_SLIP_M, Expr, Leaf, Measure,
     MonitorMode, ObjectSignal, Plans, Reading, Signal, Strategy, TaskFrame, TaskPlan,

@@ -13,18 +13,60 @@ use super::table::{
     self, DEFAULT_DWELL_SECS, FrameId, FunctionId, Knowledge, LawDef, LawId, PredicateDef,
     PredicateId, SENSED_CONTACT_FLOOR_N, StrategyId,
 };
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::BTreeMap;
 use taskgram_language::ast::{Call, Name, Pred, Value};
 use taskgram_language::lexer::ArithOp;
 use taskgram_language::{Diagnostic, Program, Span, TaskKind};
 use taskgram_sim::{ObjectSpec, WorldSpec};
 
-/// What the compiler knows of the cell a program runs in: its objects as the cell's model
-/// has them (nominal shapes and poses), how the monitors read the world, and the wrist
-/// sensor's low-pass (which oracle contact forces share).
+/// The objects a program's names are checked against.
+#[derive(Debug, Clone)]
+pub enum Objects {
+    /// No world to decide: every name is taken for an object (the check without a scenario,
+    /// [`check`]). The object-dependent checks say nothing.
+    Any,
+    /// The world's objects, and those faults add, as the cell's model has them (nominal
+    /// shapes and poses).
+    Named(BTreeMap<String, ObjectSpec>),
+}
+
+impl Default for Objects {
+    fn default() -> Objects {
+        Objects::Named(BTreeMap::new())
+    }
+}
+
+impl Objects {
+    /// Whether `name` may be an object: in the world, or any name without one.
+    pub fn admits(&self, name: &str) -> bool {
+        match self {
+            Objects::Any => true,
+            Objects::Named(m) => m.contains_key(name),
+        }
+    }
+
+    /// The cell model's shape of an object of the world; `None` without a world.
+    pub fn get(&self, name: &str) -> Option<&ObjectSpec> {
+        match self {
+            Objects::Any => None,
+            Objects::Named(m) => m.get(name),
+        }
+    }
+
+    /// The world's object names (none without a world).
+    fn names(&self) -> Vec<&str> {
+        match self {
+            Objects::Any => Vec::new(),
+            Objects::Named(m) => m.keys().map(String::as_str).collect(),
+        }
+    }
+}
+
+/// What the compiler knows of the cell a program runs in: its objects, how the monitors
+/// read the world, and the wrist sensor's low-pass (which oracle contact forces share).
 #[derive(Debug, Clone, Default)]
 pub struct Cell {
-    pub objects: BTreeMap<String, ObjectSpec>,
+    pub objects: Objects,
     pub mode: MonitorMode,
     pub wrist_lowpass_hz: Option<f64>,
 }
@@ -43,7 +85,7 @@ impl Cell {
             .map(|o| (o.name.clone(), o.clone()))
             .collect();
         Cell {
-            objects,
+            objects: Objects::Named(objects),
             mode,
             wrist_lowpass_hz: world.sensor.lowpass_hz,
         }
@@ -53,30 +95,65 @@ impl Cell {
     /// program's names when the shapes do not matter.
     pub fn of_names<'a>(names: impl IntoIterator<Item = &'a str>) -> Cell {
         Cell {
-            objects: names
-                .into_iter()
-                .map(|n| {
-                    (
-                        n.to_string(),
-                        ObjectSpec::fixed_box(n, [1.0, 1.0, 1.0], [0.0, 0.0, 0.0]),
-                    )
-                })
-                .collect(),
+            objects: Objects::Named(
+                names
+                    .into_iter()
+                    .map(|n| {
+                        (
+                            n.to_string(),
+                            ObjectSpec::fixed_box(n, [1.0, 1.0, 1.0], [0.0, 0.0, 0.0]),
+                        )
+                    })
+                    .collect(),
+            ),
             ..Cell::default()
         }
     }
 
-    fn names(&self) -> BTreeSet<&str> {
-        self.objects.keys().map(String::as_str).collect()
+    /// No world: any name is an object, oracle mode (the scenario, not the program, asks
+    /// for sensed monitors), no wrist filter.
+    pub fn any() -> Cell {
+        Cell {
+            objects: Objects::Any,
+            ..Cell::default()
+        }
+    }
+
+    fn names(&self) -> Vec<&str> {
+        self.objects.names()
+    }
+}
+
+/// Whether abstract tasks and conditions (no `control`, no predicate) are refused: a run
+/// needs them concrete, a check of what is written does not.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Need {
+    Run,
+    Check,
+}
+
+/// Check a program against the vocabulary in `cell` without running it: every diagnostic
+/// [`compile`] gives, and the parallel-axis check of [`crate::conflicts`], except that an
+/// abstract task or condition is no error (it can be analysed). With [`Cell::any`] this is
+/// the check without a world: object names are not checked.
+pub fn check(program: &Program, cell: &Cell) -> Vec<Diagnostic> {
+    match compile_for(program, cell, Need::Check) {
+        Ok(plans) => crate::conflicts::check(program, &plans),
+        Err(diags) => diags,
     }
 }
 
 /// Compile every task's control, goal and invariant and every condition for `cell`. Every
 /// problem is a diagnostic with its place in the program.
 pub fn compile(program: &Program, cell: &Cell) -> Result<Plans, Vec<Diagnostic>> {
+    compile_for(program, cell, Need::Run)
+}
+
+fn compile_for(program: &Program, cell: &Cell, need: Need) -> Result<Plans, Vec<Diagnostic>> {
     let mut c = Compiler {
         program,
         cell,
+        need,
         diags: Vec::new(),
         slots: 0,
         depth: 0,
@@ -87,6 +164,7 @@ pub fn compile(program: &Program, cell: &Cell) -> Result<Plans, Vec<Diagnostic>>
         let strategy = match &t.kind {
             TaskKind::Primitive(call) => c.strategy(call),
             TaskKind::Composite(_) => None,
+            TaskKind::Abstract if need == Need::Check => None,
             TaskKind::Abstract => {
                 c.diags.push(
                     Diagnostic::error("E0300", t.span, format!("task `{}` has no control strategy", t.name))
@@ -120,6 +198,7 @@ pub fn compile(program: &Program, cell: &Cell) -> Result<Plans, Vec<Diagnostic>>
         c.slots = 0;
         conditions.push(match &cond.pred {
             Some(p) => c.pred(p),
+            None if need == Need::Check => CPred::Const(false),
             None => {
                 c.diags.push(
                     Diagnostic::error(
@@ -149,6 +228,7 @@ pub fn compile(program: &Program, cell: &Cell) -> Result<Plans, Vec<Diagnostic>>
 struct Compiler<'a> {
     program: &'a Program,
     cell: &'a Cell,
+    need: Need,
     diags: Vec<Diagnostic>,
     /// The contact forces the predicates read, each once.
     channels: Vec<Channel>,
@@ -216,10 +296,10 @@ impl Compiler<'_> {
 
     /// An object of the world (or `any`).
     fn object(&mut self, name: &str, span: Span) -> String {
-        if name != "any" && !self.cell.objects.contains_key(name) {
+        if name != "any" && !self.cell.objects.admits(name) {
             let d = Diagnostic::error("E0320", span, format!("unknown object `{name}`"))
                 .with_label("no object of this name in the scenario's world");
-            let known: Vec<&str> = self.cell.names().into_iter().collect();
+            let known = self.cell.names();
             let d = did_you_mean(d, name, known.iter().copied())
                 .with_note(format!("objects: {}", known.join(", ")));
             self.diags.push(d);
@@ -381,7 +461,7 @@ impl Compiler<'_> {
             Some(FrameId::World) => TaskFrame::World,
             Some(FrameId::Tool) => TaskFrame::Tool,
             Some(FrameId::Start) => TaskFrame::Start,
-            Some(FrameId::Object) | None if self.cell.objects.contains_key(name) => {
+            Some(FrameId::Object) | None if self.cell.objects.admits(name) => {
                 TaskFrame::Object(name.to_string())
             }
             Some(FrameId::Object) | None => {
@@ -389,13 +469,12 @@ impl Compiler<'_> {
                     .iter()
                     .filter(|f| f.id != FrameId::Object)
                     .map(|f| f.name)
-                    .chain(self.cell.objects.keys().map(String::as_str))
+                    .chain(self.cell.names())
                     .collect();
                 let d = Diagnostic::error("E0317", span, format!("unknown frame `{name}`"))
                     .with_label("neither a frame nor an object of the scenario's world")
                     .with_note(format!("`frame` must be {}", frame_list()));
-                let objects: Vec<&str> = self.cell.objects.keys().map(String::as_str).collect();
-                let d = d.with_note(format!("objects: {}", objects.join(", ")));
+                let d = d.with_note(format!("objects: {}", self.cell.names().join(", ")));
                 self.diags.push(did_you_mean(d, name, names));
                 TaskFrame::World
             }
@@ -506,7 +585,7 @@ impl Compiler<'_> {
                                 "signals: {}",
                                 names().collect::<Vec<_>>().join(", ")
                             ));
-                    if self.cell.objects.contains_key(&n.text) {
+                    if self.cell.objects.get(&n.text).is_some() {
                         d = d.with_note(format!(
                             "`{0}` is an object: name one of its signals, as in `{0}.z`",
                             n.text
@@ -702,10 +781,10 @@ impl Compiler<'_> {
                 let def = table::predicate("against").expect("`against` is in the table");
                 let subject_body = if matches!(subject.text.as_str(), "E" | "tool") {
                     Some(Body::Tool)
-                } else if self.cell.objects.contains_key(&subject.text) {
+                } else if self.cell.objects.admits(&subject.text) {
                     Some(Body::Object(subject.text.clone()))
                 } else {
-                    let known: Vec<&str> = self.cell.names().into_iter().collect();
+                    let known = self.cell.names();
                     let d = Diagnostic::error(
                         "E0321",
                         subject.span,
@@ -806,6 +885,7 @@ impl Compiler<'_> {
         if let Some(c) = program.conditions.iter().find(|c| c.name == name) {
             return match &c.pred {
                 Some(p) => self.pred(p),
+                None if self.need == Need::Check => CPred::Const(false),
                 None => {
                     self.err(
                         "E0301",
