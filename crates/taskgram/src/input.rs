@@ -2,6 +2,7 @@
 //! place (exit code 2).
 
 use std::path::{Path, PathBuf};
+use taskgram_exec::vocab::Cell;
 use taskgram_language::{Diagnostic, Program, Source, render_all};
 use taskgram_traces::Analysis;
 
@@ -66,13 +67,28 @@ pub fn read(path: &Path) -> Result<String, InputError> {
     })
 }
 
-/// Read, parse, resolve and analyse a `.task` file.
+/// Read, parse, resolve and analyse a `.task` file, and check it against the executor's
+/// vocabulary without a world ([`check_vocabulary`] with [`Cell::any`]).
 pub fn load_program(path: &Path, color: bool) -> Result<Loaded, InputError> {
     let text = read(path)?;
     load_program_text(path, text, color)
 }
 
+/// [`load_program`] of a text; `path` names it in messages.
 pub fn load_program_text(path: &Path, text: String, color: bool) -> Result<Loaded, InputError> {
+    let loaded = analyse_program_text(path, text, color)?;
+    let diags = taskgram_exec::vocab::check(&loaded.program, &Cell::any());
+    check_vocabulary(path, loaded, diags, color)
+}
+
+/// Read, parse, resolve and analyse a `.task` file, without the vocabulary check (for a
+/// caller that checks it in a world).
+pub fn analyse_program(path: &Path, color: bool) -> Result<Loaded, InputError> {
+    let text = read(path)?;
+    analyse_program_text(path, text, color)
+}
+
+fn analyse_program_text(path: &Path, text: String, color: bool) -> Result<Loaded, InputError> {
     let source = Source::new(path.display().to_string(), text);
     match taskgram_traces::analyse_source(&source.text) {
         Ok((program, analysis)) => Ok(Loaded {
@@ -82,6 +98,44 @@ pub fn load_program_text(path: &Path, text: String, color: bool) -> Result<Loade
         }),
         Err(diags) => Err(program_error(path, &source, &diags, color)),
     }
+}
+
+/// The program, unless the vocabulary check gave an error: then bad input, with the
+/// analysis's warnings before the check's diagnostics.
+pub fn check_vocabulary(
+    path: &Path,
+    loaded: Loaded,
+    diags: Vec<Diagnostic>,
+    color: bool,
+) -> Result<Loaded, InputError> {
+    if !diags.iter().any(Diagnostic::is_error) {
+        return Ok(loaded);
+    }
+    let all: Vec<Diagnostic> = loaded
+        .analysis
+        .diagnostics
+        .iter()
+        .cloned()
+        .chain(diags)
+        .collect();
+    Err(program_error(path, &loaded.source, &all, color))
+}
+
+/// A program checked against the world of the scenario at `scenario` (its objects, and
+/// its monitors' mode): `taskgram analyse --scenario`.
+pub fn load_program_in_world(
+    path: &Path,
+    scenario: &Path,
+    color: bool,
+) -> Result<Loaded, InputError> {
+    let loaded = analyse_program(path, color)?;
+    let diags = taskgram_exec::scenario::check_in_world(
+        scenario,
+        taskgram_exec::LoadOptions::default(),
+        &loaded.program,
+    )
+    .map_err(|e| scenario_error(e, color))?;
+    check_vocabulary(path, loaded, diags, color)
 }
 
 pub fn program_error(

@@ -173,8 +173,20 @@ Exit status: 0 when the trace is a member, matches the expectation and every rec
     },
     /// Static analysis: warnings, whether the language is finite, and the
     /// outcome points with a shortest example trace for each.
+    #[command(
+        after_help = "Examples:\n  taskgram analyse scenarios/paper-fig1/fig1.task\n  \
+taskgram analyse scenarios/paper-fig1/fig1.task --scenario scenarios/paper-fig1/nominal.toml\n\n\
+Every command that reads a .task file checks its vocabulary (strategies, laws, axes,\n\
+parameters, predicates, signals); object names, which only a world decides, are\n\
+checked with --scenario.\n\n\
+Exit status: 0; 2 for bad input (a program or scenario with errors)."
+    )]
     Analyse {
         file: PathBuf,
+        /// Also check the program's object names against this scenario's world (and, if it
+        /// asks for sensed monitors, refuse what only the simulator knows), as `run` does.
+        #[arg(long, value_name = "SCENARIO")]
+        scenario: Option<PathBuf>,
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },
@@ -437,8 +449,15 @@ fn run(command: Command, color: bool) -> Result<i32, InputError> {
                 exit::FAIL
             }
         }
-        Command::Analyse { file, format } => {
-            let loaded = load_program(&file, color)?;
+        Command::Analyse {
+            file,
+            scenario,
+            format,
+        } => {
+            let loaded = match &scenario {
+                Some(s) => taskgram::input::load_program_in_world(&file, s, color)?,
+                None => load_program(&file, color)?,
+            };
             let _ = write!(err, "{}", loaded.warnings(color));
             let levels = analyse::level_warnings(&loaded);
             let _ = write!(
