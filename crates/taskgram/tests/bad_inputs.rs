@@ -154,6 +154,16 @@ fn bad_task_files_are_refused_by_graph_with_their_place() {
     assert!(n >= 30, "only {n} bad .task files");
 }
 
+/// The program commands other than `traces` and `graph` load a program the same way, the
+/// vocabulary check without a scenario included: each bad file exits 2 at its place.
+#[test]
+fn bad_task_files_are_refused_by_analyse_check_and_verify_with_their_place() {
+    for args in [&["analyse"][..], &["verify"], &["check", "--trace", "C_P"]] {
+        let n = run_corpus("task", args, false);
+        assert!(n >= 30, "only {n} bad .task files");
+    }
+}
+
 #[test]
 fn bad_scenarios_are_reported_with_their_place_and_record_nothing() {
     let n = run_corpus("scenario", &["run"], true);

@@ -251,3 +251,34 @@ fn realized_traces_are_checked_against_the_properties() {
         "{section}"
     );
 }
+
+/// Object names only a world can decide: `analyse` alone accepts `walll`, `analyse
+/// --scenario` checks it against that scenario's objects and points at it.
+#[test]
+fn analyse_with_a_scenario_checks_object_names() {
+    let text = std::fs::read_to_string(repo().join(FIG1))
+        .unwrap()
+        .replace("E against wall(force = 3)", "E against walll(force = 3)");
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("walll.task");
+    std::fs::write(&file, &text).unwrap();
+    let file = file.to_str().unwrap();
+    let (code, _, err) = taskgram(&["analyse", file]);
+    assert_eq!(code, 0, "{err}");
+    let (code, out, err) = taskgram(&[
+        "analyse",
+        file,
+        "--scenario",
+        "scenarios/paper-fig1/nominal.toml",
+    ]);
+    assert_eq!(code, 2, "{out}{err}");
+    assert!(err.contains("[E0320]") && err.contains("walll"), "{err}");
+    assert!(err.contains("did you mean `wall`?"), "{err}");
+    let (code, _, err) = taskgram(&[
+        "analyse",
+        FIG1,
+        "--scenario",
+        "scenarios/paper-fig1/nominal.toml",
+    ]);
+    assert_eq!(code, 0, "{err}");
+}
