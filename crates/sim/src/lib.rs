@@ -128,6 +128,6 @@ pub use robot::{DEFAULT_MAX_VELOCITY, JOINT_ARMATURE};
 pub use sensing::{FingerContact, ObjectContact, ToolContact, Wrench};
 pub use sim::{DYNAMIC_CONTACT_FREQUENCY_HZ, Sim};
 pub use spec::{
-    DEFAULT_FRICTION, DEFAULT_SOLVER_ITERATIONS, InitialJoints, ObjectSpec, RobotSpec, SensorSpec,
-    ShapeSpec, SpecProblem, UR5E_HOME_JOINTS, WorldSpec, bundled_robots_dir,
+    DEFAULT_FRICTION, DEFAULT_SOLVER_ITERATIONS, InitialJoints, JointSpec, ObjectSpec, RobotSpec,
+    SensorSpec, ShapeSpec, SpecProblem, UR5E_HOME_JOINTS, WorldSpec, bundled_robots_dir,
 };

@@ -39,6 +39,8 @@ pub struct Sim {
     pub(crate) sensors: Sensors,
     /// The push on the tool point during the next step ([`Sim::apply_tool_force`]).
     pub(crate) tool_force_world_n: Vector3<f64>,
+    /// The twists on objects during the next step ([`Sim::apply_object_torque`]).
+    pub(crate) object_torques: Vec<(RigidBodyHandle, Vector3<f64>)>,
     /// Set when rapier panicked inside a step ([`Sim::try_step`]): the world is lost.
     pub(crate) failure: Option<(u64, String)>,
 }
@@ -95,6 +97,7 @@ impl Sim {
             control: Controller::new(joint_count),
             sensors: Sensors::new(&spec.sensor, spec.dt_secs),
             tool_force_world_n: Vector3::zeros(),
+            object_torques: Vec::new(),
             failure: None,
         };
         sim.set_gravity_compensation(true);
@@ -153,12 +156,23 @@ impl Sim {
                 rb.add_force_at_point(vec_from_na(&force), vec_from_na(&point), true);
             }
         }
+        for (body, torque) in &self.object_torques {
+            if let Some(rb) = self.world.bodies.get_mut(*body) {
+                rb.add_torque(vec_from_na(torque), true);
+            }
+        }
     }
 
     /// The part of a step after rapier's: the tick and every sensor reading.
     fn after_physics(&mut self) {
         if let Some(rb) = self.world.bodies.get_mut(self.robot.tool.body) {
             rb.reset_forces(false);
+        }
+        // `reset_forces` leaves torques: rapier keeps a torque until `reset_torques`.
+        for (body, _) in std::mem::take(&mut self.object_torques) {
+            if let Some(rb) = self.world.bodies.get_mut(body) {
+                rb.reset_torques(false);
+            }
         }
         self.tick += 1;
         let force = self.tool_force_world_n;

@@ -167,6 +167,91 @@ pub struct ObjectSpec {
     /// so `0.0` makes the object frictionless. Default [`DEFAULT_FRICTION`].
     #[serde(default)]
     pub friction: Option<f64>,
+    /// A joint holding a movable object to the world (a cap on its thread). Default none: the
+    /// object is free.
+    #[serde(default)]
+    pub joint: Option<JointSpec>,
+}
+
+/// A joint holding a movable object to the world where its spec places it. In TOML:
+/// `joint = { revolute = { axis = [0, 0, 1], friction_nm = 0.05, limits_rad = [-1.2, 0] } }`.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum JointSpec {
+    /// The object turns about one axis through its centre and does not otherwise move: a cap
+    /// on a thread (the thread's pitch, a fraction of a millimetre a turn, is left out), a nut,
+    /// a valve's handle.
+    Revolute {
+        /// The axis in the object's own frame (`[0, 0, 1]`: a cylinder's axis); any length but 0.
+        axis: [f64; 3],
+        /// Coulomb friction of the joint, N·m: the object does not turn while the torque about
+        /// the axis is below it, and turns against it when above. Default 0.
+        #[serde(default)]
+        friction_nm: f64,
+        /// The angles, rad, from the pose the spec gives, between which the object turns (a
+        /// seated cap stops at one end); positive is a right-handed turn about `axis`.
+        /// Default none: it turns without end.
+        #[serde(default)]
+        limits_rad: Option<[f64; 2]>,
+    },
+}
+
+impl JointSpec {
+    /// Each component of a joint's axis (only its direction counts).
+    pub const AXIS: Bounds =
+        Bounds::symmetric(1.0, "only the direction counts: a unit vector's components");
+    /// A joint's Coulomb friction, N·m.
+    pub const FRICTION_NM: Bounds = Bounds::closed(
+        0.0,
+        100.0,
+        "a hand-tight bottle cap takes about 1 N·m, a car's wheel nut 100",
+    );
+    /// Each end of a revolute joint's range, rad.
+    pub const LIMIT_RAD: Bounds = Bounds::symmetric(
+        std::f64::consts::PI,
+        "the solver measures a joint's angle within a half-turn either way",
+    );
+
+    fn check_into(&self, p: &mut Problems) {
+        match self {
+            JointSpec::Revolute {
+                axis,
+                friction_nm,
+                limits_rad,
+            } => p.nested(&["revolute"], |p| {
+                p.check_each("axis", &JointSpec::AXIS, axis, "");
+                if axis.iter().all(|a| JointSpec::AXIS.contains(*a))
+                    && axis.iter().map(|a| a * a).sum::<f64>().sqrt() < 1e-6
+                {
+                    p.found.push(SpecProblem {
+                        path: p.at(&["axis"]),
+                        message: "`axis` must have a direction, not be [0, 0, 0]".into(),
+                    });
+                }
+                p.check(
+                    &["friction_nm"],
+                    &JointSpec::FRICTION_NM,
+                    *friction_nm,
+                    "N·m",
+                );
+                if let Some(limits) = limits_rad {
+                    p.check_each("limits_rad", &JointSpec::LIMIT_RAD, limits, "rad");
+                    if limits.iter().all(|l| JointSpec::LIMIT_RAD.contains(*l))
+                        && limits[0] > limits[1]
+                    {
+                        p.found.push(SpecProblem {
+                            path: p.at(&["limits_rad"]),
+                            message: format!(
+                                "`limits_rad` must be [lower, upper], lower first, not [{}, {}]",
+                                crate::bounds::number(limits[0]),
+                                crate::bounds::number(limits[1])
+                            ),
+                        });
+                    }
+                }
+            }),
+        }
+    }
 }
 
 /// Friction of objects and robot links unless a spec says otherwise.
@@ -228,6 +313,16 @@ impl ObjectSpec {
         }
         if let Some(f) = self.friction {
             p.check(&["friction"], &ObjectSpec::FRICTION, f, "");
+        }
+        if let Some(joint) = &self.joint {
+            if !self.movable {
+                p.found.push(SpecProblem {
+                    path: p.at(&["joint"]),
+                    message: "a `joint` holds a movable object: this one needs `movable = true`"
+                        .into(),
+                });
+            }
+            p.nested(&["joint"], |p| joint.check_into(p));
         }
     }
 }
@@ -475,6 +570,7 @@ impl ObjectSpec {
             movable: false,
             mass_kg: None,
             friction: None,
+            joint: None,
         }
     }
 }

@@ -2,18 +2,25 @@
 //! the executor's predicates ask about them (distance from the tool, a clear path to it).
 //!
 //! An object is one rapier body with one collider, fixed or movable ([`ObjectSpec::movable`]),
-//! named in the Sim's collider names so contacts with it are reported by name. After every
+//! named in the Sim's collider names so contacts with it are reported by name. A movable object
+//! with a [`JointSpec`] is held by an impulse joint to a fixed anchor body (no collider) at the
+//! pose its spec gives: a revolute joint about its axis, its friction a motor with target
+//! velocity 0 whose torque is bounded by the friction (static while the torque stays below,
+//! sliding against it above: Coulomb friction), its limits the joint's. After every
 //! edit the query structures are refreshed at once, so a query right after an edit sees it.
 
 use nalgebra::{Isometry3, Vector3};
-use rapier3d::dynamics::{CoefficientCombineRule, RigidBodyBuilder, RigidBodyHandle};
+use rapier3d::dynamics::{
+    CoefficientCombineRule, ImpulseJointHandle, MotorModel, RevoluteJointBuilder, RigidBodyBuilder,
+    RigidBodyHandle,
+};
 use rapier3d::geometry::{ColliderBuilder, ColliderHandle, SharedShape};
 use rapier3d::parry::query::{self, ShapeCastOptions};
 
 use crate::convert::{f32_of, iso_from_xyz_rpy, pose_from_na, vec_from_na, vec_to_na};
 use crate::error::{SimError, invalid};
 use crate::sim::Sim;
-use crate::spec::{DEFAULT_FRICTION, ObjectSpec, ShapeSpec};
+use crate::spec::{DEFAULT_FRICTION, JointSpec, ObjectSpec, ShapeSpec};
 
 /// A named object of the world: its spec as added, its body and its one collider.
 #[derive(Debug)]
@@ -21,7 +28,26 @@ pub(crate) struct ObjectEntry {
     pub(crate) spec: ObjectSpec,
     pub(crate) body: RigidBodyHandle,
     pub(crate) collider: ColliderHandle,
+    /// The joint holding it to the world, if its spec has one.
+    pub(crate) joint: Option<JointEntry>,
 }
+
+/// An object's joint: the fixed body it is held to and the joint itself.
+#[derive(Debug)]
+pub(crate) struct JointEntry {
+    pub(crate) anchor: RigidBodyHandle,
+    #[allow(dead_code)] // removed with the anchor; kept to name the joint when debugging
+    pub(crate) handle: ImpulseJointHandle,
+    /// The joint's axis in the object's frame, unit length.
+    pub(crate) axis: Vector3<f64>,
+}
+
+/// The damping of the friction motor of a joint ([`JointSpec::Revolute`]), 1/s: large, so that
+/// below its bounded torque the motor holds the joint still within a step (what makes the
+/// friction static); the bound, not this, sets the sliding torque. Acceleration-based (scaled
+/// by the body's inertia): force-based, the same damping on a light cap's tiny inertia made
+/// the motor overshoot, and a torque below the friction spun it.
+const JOINT_FRICTION_DAMPING: f32 = 1e8;
 
 impl Sim {
     /// Whether an object of that name is in the world.
@@ -89,6 +115,10 @@ impl Sim {
             self.world
                 .colliders
                 .insert_with_parent(collider, body, &mut self.world.bodies);
+        let joint = spec
+            .joint
+            .as_ref()
+            .map(|j| self.insert_joint(j, body, pose));
         self.collider_names.insert(collider, spec.name.clone());
         self.objects.insert(
             spec.name.clone(),
@@ -96,6 +126,7 @@ impl Sim {
                 spec: spec.clone(),
                 body,
                 collider,
+                joint,
             },
         );
         self.refresh_queries();
@@ -111,8 +142,86 @@ impl Sim {
                 object: name.into(),
             })?;
         self.collider_names.remove(&entry.collider);
+        // Removing a body removes its joints too.
         self.world.remove_body_with_colliders(entry.body, true);
+        if let Some(joint) = entry.joint {
+            self.world.remove_body_with_colliders(joint.anchor, true);
+        }
         self.refresh_queries();
+        Ok(())
+    }
+
+    /// The joint of `spec`'s object, between `body` and a new fixed anchor at `pose` (the
+    /// object's pose as added), both joint frames at the object's centre with the joint's
+    /// axis: the joint's angle is 0 at the pose the spec gives.
+    fn insert_joint(
+        &mut self,
+        spec: &JointSpec,
+        body: RigidBodyHandle,
+        pose: rapier3d::math::Pose,
+    ) -> JointEntry {
+        let JointSpec::Revolute {
+            axis,
+            friction_nm,
+            limits_rad,
+        } = spec;
+        let axis = Vector3::from(*axis).normalize();
+        let anchor = self
+            .world
+            .bodies
+            .insert(RigidBodyBuilder::fixed().pose(pose));
+        let mut joint = RevoluteJointBuilder::new(vec_from_na(&axis))
+            .motor_model(MotorModel::AccelerationBased)
+            .motor_velocity(0.0, JOINT_FRICTION_DAMPING)
+            .motor_max_force(f32_of(*friction_nm));
+        if let Some([lower, upper]) = limits_rad {
+            joint = joint.limits([f32_of(*lower), f32_of(*upper)]);
+        }
+        let handle = self.world.impulse_joints.insert(anchor, body, joint, true);
+        JointEntry {
+            anchor,
+            handle,
+            axis,
+        }
+    }
+
+    /// How far an object held by a joint has turned about the joint's axis from the pose its
+    /// spec gives, rad, in (−π, π] (right-handed about the axis); `None` for an object without
+    /// a joint or that is not in the world. The twist part of the body's rotation relative to
+    /// its anchor, so it reads the turn even while the joint's other axes give a little.
+    pub fn object_joint_angle(&self, name: &str) -> Option<f64> {
+        let entry = self.objects.get(name)?;
+        let joint = entry.joint.as_ref()?;
+        let anchor = self.body_pose(joint.anchor);
+        let body = self.body_pose(entry.body);
+        let q = (anchor.rotation.inverse() * body.rotation).into_inner();
+        let along = q.imag().dot(&joint.axis);
+        let angle = 2.0 * along.atan2(q.w);
+        // q and −q are the same rotation: fold 2·atan2 into (−π, π].
+        Some(if angle > std::f64::consts::PI {
+            angle - std::f64::consts::TAU
+        } else if angle <= -std::f64::consts::PI {
+            angle + std::f64::consts::TAU
+        } else {
+            angle
+        })
+    }
+
+    /// Twists an object with a world-frame torque about its centre during the next step only
+    /// (a disturbance: a hand turning a cap).
+    pub fn apply_object_torque(
+        &mut self,
+        name: &str,
+        torque_world_nm: Vector3<f64>,
+    ) -> Result<(), SimError> {
+        let body = self
+            .objects
+            .get(name)
+            .ok_or_else(|| SimError::UnknownObject {
+                object: name.into(),
+            })?
+            .body;
+        self.object_torques.push((body, torque_world_nm));
         Ok(())
     }
 
@@ -138,10 +247,17 @@ impl Sim {
                 return Err(invalid(format!("objects[{name}].{key}"), m));
             }
         }
+        let pose = pose_from_na(&iso_from_xyz_rpy(position, rpy));
         if let Some(rb) = self.world.bodies.get_mut(entry.body) {
-            rb.set_position(pose_from_na(&iso_from_xyz_rpy(position, rpy)), true);
+            rb.set_position(pose, true);
             rb.set_linvel(rapier3d::math::Vector::ZERO, true);
             rb.set_angvel(rapier3d::math::Vector::ZERO, true);
+        }
+        // A jointed object's anchor goes with it: the joint holds it where it now is.
+        if let Some(anchor) = entry.joint.as_ref().map(|j| j.anchor)
+            && let Some(rb) = self.world.bodies.get_mut(anchor)
+        {
+            rb.set_position(pose, true);
         }
         self.refresh_queries();
         Ok(())

@@ -27,6 +27,7 @@ fn gripper_over_peg() -> Sim {
         movable: true,
         mass_kg: Some(0.1),
         friction: Some(0.8),
+        joint: None,
     });
     Sim::new(&spec, Path::new(".")).expect("loads")
 }

@@ -289,6 +289,7 @@ fn a_cube_falls_when_its_support_moves_from_under_it() {
         movable: true,
         mass_kg: Some(0.2),
         friction: Some(0.5),
+        joint: None,
     });
     let mut sim = sim(&spec);
     run(&mut sim, 300);
