@@ -1,4 +1,4 @@
-//! Print the pose and tilt of one movable object against the tool, per tick (a tuning aid):
+//! Print the pose, tilt and yaw of one movable object against the tool, per tick (a tuning aid):
 //! `cargo run --release -p taskgram-exec --example diag -- SCENARIO OBJECT [FROM] [TO] [EVERY]`
 use taskgram_record::{EventRecord, RecordError, Recorder, RunHeader, RunSummary, TickSample};
 
@@ -16,6 +16,14 @@ fn tilt_deg(q: [f64; 4]) -> f64 {
     (1.0 - 2.0 * (x * x + y * y))
         .clamp(-1.0, 1.0)
         .acos()
+        .to_degrees()
+}
+
+/// The yaw of a rotation (x, y, z, w), the URDF's fixed-axis convention, degrees.
+fn yaw_deg(q: [f64; 4]) -> f64 {
+    let [x, y, z, w] = q;
+    (2.0 * (w * z + x * y))
+        .atan2(1.0 - 2.0 * (y * y + z * z))
         .to_degrees()
 }
 
@@ -44,16 +52,18 @@ impl Recorder for Diag {
         let t = &s.tool_pose;
         let n = s.joint_positions_rad.len();
         println!(
-            "{:7.3} tool=[{:.5} {:.5} {:.5}] tilt_tool={:.2} obj=[{:.5} {:.5} {:.5}] tilt_obj={:.2} d=[{:+.5} {:+.5} {:+.5}] f=[{:6.2} {:6.2} {:6.2}] tq=[{:6.3} {:6.3} {:6.3}] fingers=[{:.5} {:.5}] {}",
+            "{:7.3} tool=[{:.5} {:.5} {:.5}] tilt_tool={:.2} yaw_tool={:.2} obj=[{:.5} {:.5} {:.5}] tilt_obj={:.2} yaw_obj={:.2} d=[{:+.5} {:+.5} {:+.5}] f=[{:6.2} {:6.2} {:6.2}] tq=[{:6.3} {:6.3} {:6.3}] fingers=[{:.5} {:.5}] {}",
             s.time_secs,
             t.translation[0],
             t.translation[1],
             t.translation[2],
             tilt_deg(t.rotation_xyzw),
+            yaw_deg(t.rotation_xyzw),
             p.translation[0],
             p.translation[1],
             p.translation[2],
             tilt_deg(p.rotation_xyzw),
+            yaw_deg(p.rotation_xyzw),
             p.translation[0] - t.translation[0],
             p.translation[1] - t.translation[1],
             p.translation[2] - t.translation[2],
