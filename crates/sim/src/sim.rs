@@ -166,7 +166,10 @@ impl Sim {
     /// The part of a step after rapier's: the tick and every sensor reading.
     fn after_physics(&mut self) {
         if let Some(rb) = self.world.bodies.get_mut(self.robot.tool.body) {
+            // `add_force_at_point` adds a torque about the body's centre of mass too, and
+            // rapier keeps user forces and torques until they are reset, each on its own.
             rb.reset_forces(false);
+            rb.reset_torques(false);
         }
         // `reset_forces` leaves torques: rapier keeps a torque until `reset_torques`.
         for (body, _) in std::mem::take(&mut self.object_torques) {

@@ -304,3 +304,34 @@ fn a_cube_falls_when_its_support_moves_from_under_it() {
         "0.2 s after the ledge moved away the cube is at z = {z}"
     );
 }
+
+#[test]
+fn a_push_that_has_ended_leaves_no_torque_behind() {
+    // Two arms holding their pose; one is pushed 12 N sideways at the tool point for 0.3 s.
+    // A second after the push, the servos have it back where the unpushed one is: nothing of
+    // the push acts on it any more (rapier keeps a force's torque about the body's centre of
+    // mass until it is reset on its own, so a push that left it would keep twisting the wrist).
+    let mut pushed = sim(&WorldSpec::ur5e_probe_over_table());
+    let mut still = sim(&WorldSpec::ur5e_probe_over_table());
+    pushed.hold();
+    still.hold();
+    for step in 0..1300 {
+        if step < 300 {
+            pushed.apply_tool_force(Vector3::new(0.0, 12.0, 0.0));
+        }
+        pushed.step();
+        still.step();
+    }
+    let apart_m =
+        (pushed.tool_pose().translation.vector - still.tool_pose().translation.vector).norm();
+    let turned_rad = pushed
+        .tool_pose()
+        .rotation
+        .angle_to(&still.tool_pose().rotation);
+    assert!(
+        apart_m < 1e-4 && turned_rad < 1e-3,
+        "a second after the push the tool is {:.3} mm and {:.3} mrad from the unpushed one",
+        apart_m * 1e3,
+        turned_rad * 1e3
+    );
+}
