@@ -86,6 +86,19 @@ pub enum SimError {
         /// Why it failed (unsupported format, empty or degenerate mesh, ...).
         message: String,
     },
+    /// A mesh object's file is missing, unreadable, or not the surface of a solid
+    /// ([`crate::MeshSpec`]).
+    #[error("object `{object}`: cannot use mesh `{}` ({}): {message}", file.display(), mesh_path.display())]
+    ObjectMesh {
+        /// The object.
+        object: String,
+        /// The `file` as the spec gives it.
+        file: PathBuf,
+        /// Where it was looked for.
+        mesh_path: PathBuf,
+        /// What is wrong: no such file, not a mesh, no triangles, not closed, ...
+        message: String,
+    },
     /// A link named in the robot spec (tool, sensor) does not exist in the URDF.
     #[error("{}: no link named `{link_name}` (needed as the {role} link)", path.display())]
     UnknownLink {

@@ -2,7 +2,8 @@
 //! with joint servos, a wrist force/torque sensor, kinematics and geometry queries.
 //!
 //! This crate is the plant the executor acts on. It knows nothing about grammars; the only
-//! files it reads are the URDF and the meshes the URDF references.
+//! files it reads are the URDF, the meshes the URDF references and the
+//! objects' mesh files ([`MeshSpec`]).
 //!
 //! # Example
 //!
@@ -105,6 +106,7 @@ mod error;
 mod geometry;
 mod guard;
 pub mod kinematics;
+mod mesh;
 mod nominal;
 mod overlap;
 mod robot;
@@ -121,6 +123,7 @@ pub use control::{
 };
 pub use error::SimError;
 pub use geometry::{BodyGeometry, BodyKind, ShapeGeometry, ShapeKind};
+pub use mesh::{MeshCollision, MeshData, MeshSpec};
 pub use nalgebra;
 pub use nominal::SurfacePoint;
 pub use overlap::{START_OVERLAP_TOLERANCE_M, StartOverlap};

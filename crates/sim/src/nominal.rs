@@ -29,20 +29,26 @@ impl ObjectSpec {
     /// The point of the nominal surface nearest to `point_world`, and the outward normal
     /// there. Outside the object the normal points from the surface to the query point (on a
     /// face, the face's normal; past an edge, the direction from the edge); inside, it is the
-    /// normal of the nearest face.
+    /// normal of the nearest face. A mesh's surface is the file's triangles
+    /// ([`crate::MeshSpec`]), once loaded ([`ObjectSpec::load_mesh`]; before, only its origin).
     pub fn nearest_surface(&self, point_world: &Point3<f64>) -> SurfacePoint {
         let pose = self.nominal_pose();
         let p = pose.inverse_transform_point(point_world).coords;
-        let (q, n, d) = match self.shape {
+        let (q, n, d) = match &self.shape {
             ShapeSpec::Box { size } => {
-                let h = Vector3::from(size) / 2.0;
+                let h = Vector3::from(*size) / 2.0;
                 nearest_on_box(&p, &h)
             }
-            ShapeSpec::Cylinder { radius, height } => nearest_on_cylinder(&p, radius, height / 2.0),
-            ShapeSpec::Sphere { radius } => {
-                let n = p.try_normalize(1e-12).unwrap_or_else(Vector3::z);
-                (n * radius, n, p.norm() - radius)
+            ShapeSpec::Cylinder { radius, height } => {
+                nearest_on_cylinder(&p, *radius, height / 2.0)
             }
+            ShapeSpec::Sphere { radius } => nearest_on_sphere(&p, *radius),
+            ShapeSpec::Mesh(mesh) => match mesh.loaded() {
+                Some(data) => data.nearest(&p),
+                // Not loaded (a spec built in code and never given to a Sim or a scenario
+                // loader): all the model knows is where its origin is.
+                None => nearest_on_sphere(&p, 0.0),
+            },
         };
         SurfacePoint {
             point_world: pose * Point3::from(q),
@@ -59,15 +65,23 @@ impl ObjectSpec {
         };
         // The support function of a centrally symmetric shape: width = 2·h(d).
         let local = self.nominal_pose().rotation.inverse() * d;
-        match self.shape {
+        match &self.shape {
             ShapeSpec::Box { size } => (0..3).map(|i| local[i].abs() * size[i]).sum(),
             ShapeSpec::Cylinder { radius, height } => {
                 let radial = (local.x * local.x + local.y * local.y).sqrt();
                 2.0 * radius * radial + height * local.z.abs()
             }
             ShapeSpec::Sphere { radius } => 2.0 * radius,
+            // Not centrally symmetric in general: h(d) + h(−d) over the vertices.
+            ShapeSpec::Mesh(mesh) => mesh.loaded().map_or(0.0, |data| data.width_along(&local)),
         }
     }
+}
+
+/// In the sphere's frame: as [`nearest_on_box`].
+fn nearest_on_sphere(p: &Vector3<f64>, radius: f64) -> (Vector3<f64>, Vector3<f64>, f64) {
+    let n = p.try_normalize(1e-12).unwrap_or_else(Vector3::z);
+    (n * radius, n, p.norm() - radius)
 }
 
 /// In the box's frame, half-extents `h`: (nearest surface point, outward normal, signed distance).

@@ -7,7 +7,7 @@
 //! any push on the tool, rapier's step, then the tick and every sensor reading.
 
 use std::collections::{BTreeMap, HashMap};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use nalgebra::{Isometry3, Vector3};
 use rapier3d::dynamics::RigidBodyHandle;
@@ -43,6 +43,8 @@ pub struct Sim {
     pub(crate) object_torques: Vec<(RigidBodyHandle, Vector3<f64>)>,
     /// Set when rapier panicked inside a step ([`Sim::try_step`]): the world is lost.
     pub(crate) failure: Option<(u64, String)>,
+    /// What relative mesh files of objects added later are resolved against: `Sim::new`'s.
+    pub(crate) base_dir: PathBuf,
 }
 
 impl std::fmt::Debug for Sim {
@@ -58,7 +60,8 @@ impl std::fmt::Debug for Sim {
 
 impl Sim {
     /// Builds the world: loads the robot's URDF (relative paths against `base_dir`), places it,
-    /// sets its initial joints, and adds the objects.
+    /// sets its initial joints, and adds the objects (their mesh files, if not yet loaded,
+    /// against `base_dir` too, now and when objects are added later).
     pub fn new(spec: &WorldSpec, base_dir: &Path) -> Result<Sim, SimError> {
         // Every number within its bounds before rapier sees any (a scenario loader reports
         // them all, with their places, before it gets here).
@@ -99,6 +102,7 @@ impl Sim {
             tool_force_world_n: Vector3::zeros(),
             object_torques: Vec::new(),
             failure: None,
+            base_dir: base_dir.to_path_buf(),
         };
         sim.set_gravity_compensation(true);
         for object in &spec.objects {

@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 
 use crate::bounds::Bounds;
+use crate::mesh::{MeshCollision, MeshSpec};
 
 /// The whole simulated world.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -150,7 +151,7 @@ fn default_gravity() -> [f64; 3] {
 pub struct ObjectSpec {
     /// Unique name, used by queries (`distance_to("table")`) and contact reports.
     pub name: String,
-    /// Its collision shape, centred on `position`.
+    /// Its collision shape, centred on `position` (a mesh: its file's origin there).
     pub shape: ShapeSpec,
     /// Centre of the shape in the world frame, metres.
     pub position: [f64; 3],
@@ -307,6 +308,19 @@ impl ObjectSpec {
             ShapeSpec::Sphere { radius } => p.nested(&["shape", "sphere"], |p| {
                 p.check(&["radius"], &size, *radius, "m");
             }),
+            ShapeSpec::Mesh(mesh) => p.nested(&["shape", "mesh"], |p| {
+                p.check_each("scale", &MeshSpec::SCALE, &mesh.scale, "");
+                if self.movable && mesh.collision == Some(MeshCollision::Trimesh) {
+                    p.found.push(SpecProblem {
+                        path: p.at(&["collision"]),
+                        message: "`collision = \"trimesh\"` is for fixed objects: a moving \
+                                  triangle mesh has no inside, and passes through other meshes \
+                                  and into the table; a movable object takes `decomposition` \
+                                  (the default) or `hull`"
+                            .into(),
+                    });
+                }
+            }),
         }
         if let Some(m) = self.mass_kg {
             p.check(&["mass_kg"], &ObjectSpec::MASS_KG, m, "kg");
@@ -327,7 +341,8 @@ impl ObjectSpec {
     }
 }
 
-/// A primitive collision shape. In TOML: `shape = { box = { size = [1, 1, 0.05] } }`.
+/// A collision shape: a primitive, or a mesh from a file. In TOML:
+/// `shape = { box = { size = [1, 1, 0.05] } }`, `shape = { mesh = { file = "block.stl" } }`.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum ShapeSpec {
@@ -348,6 +363,8 @@ pub enum ShapeSpec {
         /// Radius, metres.
         radius: f64,
     },
+    /// A mesh from a file, its origin at the object's `position` ([`MeshSpec`]).
+    Mesh(MeshSpec),
 }
 
 /// The robot: which URDF, where it stands, how it starts, which links matter.

@@ -49,6 +49,9 @@ pub(crate) struct JointEntry {
 /// the motor overshoot, and a torque below the friction spun it.
 const JOINT_FRICTION_DAMPING: f32 = 1e8;
 
+/// The density of an object whose spec gives no `mass_kg`, kg/m³: water's.
+const DEFAULT_DENSITY_KG_M3: f64 = 1000.0;
+
 impl Sim {
     /// Whether an object of that name is in the world.
     pub fn has_object(&self, name: &str) -> bool {
@@ -81,16 +84,33 @@ impl Sim {
             let field = format!("objects[{}].{}", spec.name, p.path.join("."));
             return Err(invalid(field, p.message));
         }
-        let shape = match spec.shape {
+        // A mesh not yet read (a spec built in code) is read now, against the world's
+        // base directory; the entry keeps the loaded spec, which the nominal model needs.
+        let mut spec = spec.clone();
+        spec.load_mesh(&self.base_dir)?;
+        let spec = &spec;
+        let shape = match &spec.shape {
             ShapeSpec::Box { size } => SharedShape::cuboid(
                 f32_of(size[0] / 2.0),
                 f32_of(size[1] / 2.0),
                 f32_of(size[2] / 2.0),
             ),
             ShapeSpec::Cylinder { radius, height } => {
-                SharedShape::cylinder(f32_of(height / 2.0), f32_of(radius))
+                SharedShape::cylinder(f32_of(height / 2.0), f32_of(*radius))
             }
-            ShapeSpec::Sphere { radius } => SharedShape::ball(f32_of(radius)),
+            ShapeSpec::Sphere { radius } => SharedShape::ball(f32_of(*radius)),
+            ShapeSpec::Mesh(mesh) => {
+                let data = mesh.loaded().ok_or_else(|| {
+                    invalid(format!("objects[{}].shape.mesh", spec.name), "not loaded")
+                })?;
+                data.collider(mesh.collision_for(spec.movable))
+                    .map_err(|message| SimError::ObjectMesh {
+                        object: spec.name.clone(),
+                        file: mesh.file.clone(),
+                        mesh_path: data.path().to_path_buf(),
+                        message,
+                    })?
+            }
         };
         let friction = spec.friction.unwrap_or(DEFAULT_FRICTION);
         let pose = pose_from_na(&iso_from_xyz_rpy(spec.position, spec.rpy));
@@ -107,9 +127,17 @@ impl Sim {
             // Rapier's cylinder axis is y; the spec's is the object's z.
             collider = collider.rotation(rapier3d::math::Vector::X * std::f32::consts::FRAC_PI_2);
         }
-        match spec.mass_kg {
-            Some(m) => collider = collider.mass(f32_of(m)),
-            None => collider = collider.density(1000.0),
+        match (&spec.shape, spec.mass_kg) {
+            // The solid the file encloses, whatever the collider approximates it with (a
+            // decomposition's pieces overlap and miss corners; a hull fills the holes).
+            (ShapeSpec::Mesh(mesh), m) => {
+                if let Some(data) = mesh.loaded() {
+                    let mass_kg = m.unwrap_or(DEFAULT_DENSITY_KG_M3 * data.volume_m3());
+                    collider = collider.mass_properties(data.mass_properties(mass_kg));
+                }
+            }
+            (_, Some(m)) => collider = collider.mass(f32_of(m)),
+            (_, None) => collider = collider.density(f32_of(DEFAULT_DENSITY_KG_M3)),
         }
         let collider =
             self.world
