@@ -230,7 +230,7 @@ pub fn span_of(text: &str, path: &[&str]) -> Option<Span> {
 /// Parse and validate a scenario file, without its program.
 fn parse(path: &Path, text: &str) -> Result<(ScenarioFile, Source), LoadError> {
     let source = Source::new(path.display().to_string(), text.to_string());
-    let file: ScenarioFile = toml::from_str(text).map_err(|e| {
+    let mut file: ScenarioFile = toml::from_str(text).map_err(|e| {
         let span = e
             .span()
             .map(|r| Span::new(r.start, r.end))
@@ -238,7 +238,43 @@ fn parse(path: &Path, text: &str) -> Result<(ScenarioFile, Source), LoadError> {
         LoadError::at(&source, span, "E0400", e.message().trim().to_string())
     })?;
     validate(&file, &source)?;
+    load_meshes(&mut file, path, &source)?;
     Ok((file, source))
+}
+
+/// Reads the mesh file of every object of the world and of every `add` fault, once, relative
+/// to the scenario's directory: the simulator and the cell's model share what is read. A file
+/// that is missing or not a solid's surface is an error at the object's `file`.
+fn load_meshes(file: &mut ScenarioFile, path: &Path, source: &Source) -> Result<(), LoadError> {
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let mut diagnostics = Vec::new();
+    let mut load = |object: &mut ObjectSpec, place: Vec<String>| {
+        if let Err(e) = object.load_mesh(dir) {
+            let mut keys: Vec<&str> = place.iter().map(String::as_str).collect();
+            keys.extend(["shape", "mesh", "file"]);
+            let span = span_of(&source.text, &keys).unwrap_or_default();
+            diagnostics.push(Diagnostic::error("E0423", span, e.to_string()));
+        }
+    };
+    for (i, o) in file.world.objects.iter_mut().enumerate() {
+        load(o, vec!["world".into(), "objects".into(), i.to_string()]);
+    }
+    for (i, f) in file.faults.iter_mut().enumerate() {
+        if let Fault::Add { object, .. } = f {
+            load(
+                object,
+                vec!["faults".into(), i.to_string(), "object".into()],
+            );
+        }
+    }
+    if diagnostics.is_empty() {
+        Ok(())
+    } else {
+        Err(LoadError::Diagnostics {
+            file: source.clone(),
+            diagnostics,
+        })
+    }
 }
 
 /// The cell a scenario's program runs in: the world's objects, those its faults add, and
@@ -449,6 +485,13 @@ impl Scenario {
                     None => p.extend(["robot".into(), "initial_joints".into()]),
                 }
                 (p, "E0422", e.to_string())
+            }
+            SimError::ObjectMesh { object, .. } => {
+                let mut p = vec!["world".into(), "objects".into()];
+                if let Some(i) = objects(object) {
+                    p.extend([i, "shape".into(), "mesh".into(), "file".into()]);
+                }
+                (p, "E0423", e.to_string())
             }
             SimError::DuplicateObject { object } => {
                 let mut p = vec!["world".into(), "objects".into()];

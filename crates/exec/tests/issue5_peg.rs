@@ -5,7 +5,7 @@
 //! predicted language and equals its expectation; together they cover every
 //! outcome point of the program except those listed in `NOT_REALIZED` (see the
 //! family's README). The nominal insertion reaches the bottom of a hole 1 mm
-//! wider than the peg.
+//! wider than the peg, and so does the one of a block read from CAD (`cad.toml`).
 
 mod common;
 
@@ -17,6 +17,7 @@ const FAMILY: &str = "peg-in-hole";
 
 const SCENARIOS: &[&str] = &[
     "nominal",
+    "cad",
     "offset",
     "detach",
     "jam",
@@ -137,6 +138,38 @@ fn the_nominal_insertion_reaches_the_bottom_of_a_hole_1_mm_wider_than_the_peg() 
     assert!(
         (tip - HOLE_BOTTOM_Z).abs() < 0.0003,
         "the peg's tip ended at z = {tip}, the bottom is at {HOLE_BOTTOM_Z}"
+    );
+}
+
+#[test]
+fn the_cad_hole_takes_the_peg_to_the_bottom_as_the_box_built_one_does() {
+    let (_, boxes, boxes_track) = run_tracked("nominal");
+    let (sc, cad, cad_track) = run_tracked("cad");
+    // One mesh object in place of the thirteen boxes, named as the program's `hole_base`.
+    let hole = sc.file.world.objects.iter().find(|o| o.name == "hole_base");
+    assert!(
+        hole.is_some_and(|o| matches!(o.shape, ShapeSpec::Mesh(_))),
+        "{hole:?}"
+    );
+    let end = peg_at(&cad_track, tick_of(&cad, "G_insert"));
+    let tip = end[2] - 0.04;
+    assert!(
+        (tip - HOLE_BOTTOM_Z).abs() < 0.0003,
+        "the peg's tip ended at z = {tip}, the CAD hole's bottom is at {HOLE_BOTTOM_Z}"
+    );
+    let boxes_end = peg_at(&boxes_track, tick_of(&boxes, "G_insert"));
+    for e in &cad.events {
+        let other = boxes.events.iter().find(|b| b.label == e.label);
+        println!(
+            "{:<12} cad {:>5} boxes {:>5}",
+            e.label,
+            e.tick,
+            other.map_or(0, |b| b.tick)
+        );
+    }
+    println!(
+        "tip at G_insert: cad {tip:.5}, boxes {:.5}",
+        boxes_end[2] - 0.04
     );
 }
 
