@@ -4,6 +4,7 @@
 //! grammar is ambiguous. Memory grows with the bound, not with the number of
 //! traces produced.
 
+use crate::distance::NEVER;
 use crate::lang::{Label, Language, Outcome};
 use crate::machine::{Conf, Machine};
 
@@ -50,7 +51,7 @@ impl<'l> Enumerator<'l> {
     /// [`Enumerator::exhausted`]) after `budget` units of work.
     pub fn with_budget(lang: &'l Language, max_len: usize, budget: u64) -> Enumerator<'l> {
         Enumerator {
-            machine: Machine::with_budget(lang, budget),
+            machine: Machine::with_budget(lang, budget).tracking_distances(),
             stack: Vec::new(),
             word: Vec::new(),
             max_len,
@@ -77,6 +78,22 @@ impl<'l> Enumerator<'l> {
     /// bound exist (so the list is not the whole language).
     pub fn longer_exists(&self) -> bool {
         self.longer_exists
+    }
+
+    /// Drop the configurations that cannot end as a member within the events the bound
+    /// leaves after the current word and `ahead` more: nothing they lead to is listed.
+    /// Without this the walk visits every prefix of every longer member, and a program
+    /// with parallel strings around recursion has millions of them within ten events.
+    fn prune(&mut self, confs: &mut Vec<Conf>, ahead: usize) {
+        let left = self.max_len.saturating_sub(self.word.len() + ahead);
+        let machine = &self.machine;
+        let mut longer = false;
+        confs.retain(|c| {
+            let r = machine.remaining(*c);
+            longer |= r < NEVER && r as usize > left;
+            r as usize <= left
+        });
+        self.longer_exists |= longer;
     }
 
     fn enter(&mut self, confs: Vec<Conf>) {
@@ -153,11 +170,12 @@ impl Iterator for Enumerator<'_> {
     fn next(&mut self) -> Option<Self::Item> {
         if !self.started {
             self.started = true;
-            let init = self.machine.initial();
+            let mut init = self.machine.initial();
             if self.machine.exhausted() {
                 self.exhausted = true;
                 return None;
             }
+            self.prune(&mut init, 0);
             self.enter(init);
         }
         if self.exhausted {
@@ -183,6 +201,7 @@ impl Iterator for Enumerator<'_> {
                 }
                 succ.sort_unstable();
                 succ.dedup();
+                self.prune(&mut succ, 1);
                 if succ.is_empty() {
                     continue;
                 }

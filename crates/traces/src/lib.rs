@@ -11,6 +11,7 @@
 
 pub mod analysis;
 pub mod automaton;
+pub mod distance;
 pub mod enumerate;
 pub mod generate;
 pub mod lang;

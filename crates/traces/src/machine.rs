@@ -1,8 +1,8 @@
 //! An operational form of the trace semantics of spec Section 3: a
 //! configuration is the continuation of a derivation (a stack of frames,
-//! parallel strings holding one configuration per branch), interned so that
-//! equal configurations share one id. Stepping a set of configurations by an
-//! event decides membership without enumerating the language.
+//! parallel strings holding, packed, the set of configurations each branch may be in),
+//! interned so that equal configurations share one id. Stepping a set of configurations
+//! by an event decides membership without enumerating the language.
 //!
 //! The correspondence with the S/F/R sets: a word is in S(main) when some
 //! configuration reached by it is `EMPTY`; in F with outcome failure when one
@@ -10,6 +10,7 @@
 //! is *running* (a primitive servo runs and every parallel branch is either
 //! running or has ended).
 
+use crate::distance::{Distances, Remaining};
 use crate::lang::{Elem, Label, Language, Outcome};
 use std::collections::{HashMap, HashSet};
 /// The arena's keys are small integers and frames, hashed millions of times by an
@@ -58,6 +59,9 @@ impl Seen {
 }
 
 pub type Conf = u32;
+/// An interned set of configurations: the states one branch of a parallel string may be
+/// in (see [`Frame::Par`]).
+type BranchSet = u32;
 /// Nothing left to do: success.
 pub const EMPTY: Conf = 0;
 /// Ended by a failure: no further event is allowed.
@@ -80,8 +84,14 @@ enum Frame {
         body: u32,
         else_body: Option<u32>,
     },
-    /// Branch configurations of a parallel string.
-    Par(Box<[Conf]>),
+    /// A parallel string, packed: for each branch, the *set* of configurations it may be
+    /// in, standing for every combination of one configuration per branch. The branches of
+    /// a parallel string are independent (the spec's shuffle), so the combinations reached
+    /// by a prefix are always such a product, and keeping the factors instead of the
+    /// product is what keeps recursion inside parallel strings inside parallel strings from
+    /// multiplying the configurations at every level. Sorted: the shuffle does not depend
+    /// on the branches' order. A branch that can only have succeeded is left out.
+    Par(Box<[BranchSet]>),
     /// Composite task `T`'s grammar has succeeded: waiting for `G_T` or `¬G_T`.
     /// While it is on the stack, everything above runs inside `T`.
     CompEnd(u32),
@@ -93,12 +103,48 @@ struct Node {
     tail: Conf,
 }
 
+/// One interned branch set and what a parallel string needs to know of it without
+/// looking at every member again.
+#[derive(Debug)]
+struct BranchInfo {
+    confs: Box<[Conf]>,
+    /// Some member has succeeded (`EMPTY`).
+    succeeded: bool,
+    /// Some member has failed (`FAILED`).
+    failed: bool,
+    /// Some member is running.
+    running: bool,
+    /// Some member can take an event.
+    live: bool,
+    /// The fewest events its members need (when the machine tracks distances).
+    remaining: Remaining,
+    /// The events its members can take next: the members of packed parallel strings are
+    /// shared, and collecting their events anew for every configuration would unfold the
+    /// sharing.
+    expected: Box<[Label]>,
+}
+
 /// The interning arena of configurations for one language.
 #[derive(Debug)]
 pub struct Machine<'l> {
     lang: &'l Language,
     nodes: Vec<Option<Node>>,
+    /// Whether each configuration is running ([`Machine::running`]), computed once when
+    /// it is interned.
+    runs: Vec<bool>,
     index: HashMap<Node, Conf, ArenaHash>,
+    /// The branch sets of parallel strings, sorted, each interned once, with what
+    /// `running` needs to know of them.
+    sets: Vec<BranchInfo>,
+    set_index: HashMap<Box<[Conf]>, BranchSet, ArenaHash>,
+    /// With [`Machine::tracking_distances`]: the grammar's shortest words, and for each
+    /// configuration the fewest events it needs to end as a member.
+    distances: Option<Distances>,
+    remaining: Vec<Remaining>,
+    /// What [`Machine::step`] gave for a configuration and an event: configurations are
+    /// immutable, and the members of a packed parallel string are shared by many
+    /// configurations (and prefixes), so each is stepped by an event once.
+    stepped: HashMap<(Conf, Label), Box<[Conf]>, ArenaHash>,
     /// Emptied buffers for `step` and `close`, which recurse: reused instead of allocated
     /// on every event.
     spare_confs: Vec<Vec<Conf>>,
@@ -125,12 +171,60 @@ impl<'l> Machine<'l> {
         Machine {
             lang,
             nodes: vec![None, None],
+            runs: vec![false, false],
             index: HashMap::default(),
+            sets: Vec::new(),
+            set_index: HashMap::default(),
+            distances: None,
+            remaining: vec![Remaining::DONE, Remaining::FAILED],
+            stepped: HashMap::default(),
             spare_confs: Vec::new(),
             spare_seen: Vec::new(),
             work: 0,
             budget,
         }
+    }
+
+    /// The same machine, also keeping for each configuration the fewest events it needs to
+    /// end as a member ([`Machine::remaining`]): for bounded enumeration, which can then
+    /// drop a configuration that cannot end within the bound. Computing it costs a fixpoint
+    /// over the grammar and a little per configuration; membership does not need it.
+    pub fn tracking_distances(mut self) -> Machine<'l> {
+        assert_eq!(self.nodes.len(), 2, "before any configuration is interned");
+        self.distances = Some(Distances::new(self.lang));
+        self
+    }
+
+    /// The fewest events after which `c` can end as a member (0 when it is one now), or
+    /// [`crate::distance::NEVER`]; always 0 unless the machine tracks distances (a bound
+    /// that never rules anything out).
+    pub fn remaining(&self, c: Conf) -> u32 {
+        self.remaining.get(c as usize).map_or(0, |r| r.any())
+    }
+
+    /// [`Remaining`] of a configuration being interned.
+    fn remaining_of(&self, node: &Node) -> Remaining {
+        let Some(d) = &self.distances else {
+            return Remaining::DONE;
+        };
+        let lang = self.lang;
+        let frame = match &node.frame {
+            Frame::Rest { alt, pos } => d.suffix(*alt, *pos),
+            Frame::Sym(n) => d.nonterminal(*n),
+            Frame::Start(t) => d.start(lang, *t),
+            Frame::Run(_) => Remaining::RUNNING,
+            Frame::Cond {
+                body, else_body, ..
+            } => d.condition(*body, *else_body),
+            Frame::Par(bs) => {
+                Remaining::parallel(bs.iter().map(|b| self.sets[*b as usize].remaining))
+            }
+            Frame::CompEnd(_) => Remaining {
+                succeed: 1,
+                stop: 1,
+            },
+        };
+        frame.then(self.remaining[node.tail as usize])
     }
 
     /// Whether the budget is spent: what was computed since may be missing results.
@@ -167,9 +261,57 @@ impl<'l> Machine<'l> {
             return *c;
         }
         let c = self.nodes.len() as Conf;
+        let runs = match &node.frame {
+            Frame::Run(_) => true,
+            Frame::Par(bs) => {
+                // Some combination has a running branch and every other branch running or
+                // ended: every branch has a member running or ended, one has one running.
+                bs.iter().all(|b| {
+                    let b = &self.sets[*b as usize];
+                    b.running || b.succeeded || b.failed
+                }) && bs.iter().any(|b| self.sets[*b as usize].running)
+            }
+            _ => false,
+        };
+        if self.distances.is_some() {
+            let r = self.remaining_of(&node);
+            self.remaining.push(r);
+        }
         self.nodes.push(Some(node.clone()));
+        self.runs.push(runs);
         self.index.insert(node, c);
         c
+    }
+
+    /// Intern a branch set (sorted, without duplicates).
+    fn branch_set(&mut self, confs: &[Conf]) -> BranchSet {
+        if let Some(b) = self.set_index.get(confs) {
+            return *b;
+        }
+        let b = self.sets.len() as BranchSet;
+        let mut expected = Vec::new();
+        for c in confs {
+            self.expected(*c, &mut expected);
+        }
+        expected.sort_unstable();
+        let info = BranchInfo {
+            expected: expected.into_boxed_slice(),
+            confs: confs.into(),
+            succeeded: confs.contains(&EMPTY),
+            failed: confs.contains(&FAILED),
+            running: confs.iter().any(|c| self.runs[*c as usize]),
+            live: confs.iter().any(|c| *c != EMPTY && *c != FAILED),
+            remaining: match self.distances {
+                Some(_) => confs
+                    .iter()
+                    .map(|c| self.remaining[*c as usize])
+                    .fold(Remaining::NONE, Remaining::or),
+                None => Remaining::DONE,
+            },
+        };
+        self.sets.push(info);
+        self.set_index.insert(confs.into(), b);
+        b
     }
 
     fn node(&self, c: Conf) -> Option<&Node> {
@@ -285,21 +427,19 @@ impl<'l> Machine<'l> {
     /// empty).
     fn start_par(&mut self, branches: &[u32], tail: Conf, results: &mut Vec<Conf>) {
         let mut sets = Vec::with_capacity(branches.len());
+        let mut set = self.spare();
         for b in branches.iter() {
             let start = self.push_alt(*b, EMPTY);
-            let mut set = Vec::new();
+            set.clear();
             self.close(start, &mut set);
-            sets.push(set);
+            if !self.charge(set.len() as u64) {
+                self.give_back(set);
+                return;
+            }
+            sets.push(self.branch_set(&set));
         }
-        let combos = sets
-            .iter()
-            .fold(1u64, |n, s| n.saturating_mul(s.len() as u64));
-        if !self.charge(combos) {
-            return;
-        }
-        for combo in product(&sets) {
-            self.finish_par(combo, tail, results);
-        }
+        self.give_back(set);
+        self.finish_par(sets, tail, results);
     }
 
     /// The head-normal configurations of the parallel string `branches` alone (nothing
@@ -316,14 +456,25 @@ impl<'l> Machine<'l> {
         out
     }
 
-    /// A parallel string with these branch states, continuing with `tail`:
-    /// gone when all branches succeeded, failed when all ended and one failed.
-    fn finish_par(&mut self, branches: Vec<Conf>, tail: Conf, out: &mut Vec<Conf>) {
-        if branches.iter().all(|b| *b == EMPTY) {
+    /// The configurations of a parallel string whose branches may be in these sets,
+    /// continuing with `tail`: `tail` when every branch may have succeeded, `FAILED` when
+    /// every branch may have ended and one may have failed, and the parallel string itself
+    /// for the combinations where some branch still has to move.
+    fn finish_par(&mut self, mut branches: Vec<BranchSet>, tail: Conf, out: &mut Vec<Conf>) {
+        let sets = &self.sets;
+        let info = |b: &BranchSet| &sets[*b as usize];
+        if branches.iter().all(|b| info(b).succeeded) {
             out.push(tail);
-        } else if branches.iter().all(|b| *b == EMPTY || *b == FAILED) {
+        } else if branches.iter().all(|b| info(b).succeeded || info(b).failed)
+            && branches.iter().any(|b| info(b).failed)
+        {
             out.push(FAILED);
-        } else {
+        }
+        if branches.iter().any(|b| info(b).live) {
+            // A branch that can only have succeeded changes nothing: every combination
+            // has it ended.
+            branches.retain(|b| info(b).live || info(b).failed);
+            branches.sort_unstable();
             let c = self.cons(Frame::Par(branches.into_boxed_slice()), tail);
             out.push(c);
         }
@@ -335,6 +486,21 @@ impl<'l> Machine<'l> {
         if !self.charge(1) {
             return;
         }
+        if let Some(done) = self.stepped.get(&(c, e)) {
+            out.extend_from_slice(done);
+            return;
+        }
+        let from = out.len();
+        self.step_uncached(c, e, out);
+        if !self.exhausted() {
+            let mut done = out[from..].to_vec();
+            done.sort_unstable();
+            done.dedup();
+            self.stepped.insert((c, e), done.into_boxed_slice());
+        }
+    }
+
+    fn step_uncached(&mut self, c: Conf, e: Label, out: &mut Vec<Conf>) {
         let Some(node) = self.node(c).cloned() else {
             return;
         };
@@ -394,17 +560,24 @@ impl<'l> Machine<'l> {
                 }
             }
             Frame::Par(branches) => {
+                // The event moves one branch: each branch in turn, every member of its set.
                 for (i, b) in branches.iter().enumerate() {
-                    if *b == EMPTY || *b == FAILED {
+                    if i > 0 && branches[i - 1] == *b {
+                        // The same set as the branch before: the same results.
                         continue;
                     }
                     let mut moved = self.spare();
-                    self.step(*b, e, &mut moved);
-                    moved.sort_unstable();
-                    moved.dedup();
-                    for &m in &moved {
+                    for k in 0..self.sets[*b as usize].confs.len() {
+                        let m = self.sets[*b as usize].confs[k];
+                        if m != EMPTY && m != FAILED {
+                            self.step(m, e, &mut moved);
+                        }
+                    }
+                    if !moved.is_empty() {
+                        moved.sort_unstable();
+                        moved.dedup();
                         let mut nb = branches.to_vec();
-                        nb[i] = m;
+                        nb[i] = self.branch_set(&moved);
                         self.finish_par(nb, node.tail, &mut next);
                     }
                     self.give_back(moved);
@@ -438,21 +611,7 @@ impl<'l> Machine<'l> {
     /// Whether time can pass in `c`: a primitive servo runs, and every
     /// parallel branch is running or has ended (spec: R(α)).
     pub fn running(&self, c: Conf) -> bool {
-        match self.node(c).map(|n| &n.frame) {
-            Some(Frame::Run(_)) => true,
-            Some(Frame::Par(bs)) => {
-                let mut any = false;
-                for b in bs.iter() {
-                    if self.running(*b) {
-                        any = true;
-                    } else if *b != EMPTY && *b != FAILED {
-                        return false;
-                    }
-                }
-                any
-            }
-            _ => false,
-        }
+        self.runs[c as usize]
     }
 
     /// The outcome if the word ends in configuration `c`.
@@ -462,6 +621,50 @@ impl<'l> Machine<'l> {
             FAILED => Some(Outcome::Failure),
             _ if self.running(c) => Some(Outcome::Nonterminating),
             _ => None,
+        }
+    }
+
+    /// A configuration written out, for measuring and debugging: frames from the top of
+    /// the stack down, `|` between branches of a parallel string.
+    pub fn describe(&self, c: Conf) -> String {
+        let lang = self.lang;
+        let mut out = Vec::new();
+        let mut cur = c;
+        loop {
+            match cur {
+                EMPTY => break,
+                FAILED => {
+                    out.push("FAILED".to_string());
+                    break;
+                }
+                _ => {}
+            }
+            let Some(node) = self.node(cur) else { break };
+            out.push(match &node.frame {
+                Frame::Rest { alt, pos } => format!("rest{alt}.{pos}"),
+                Frame::Sym(n) => format!("n{n}"),
+                Frame::Start(t) => format!("start {}", lang.name(lang.tasks[*t as usize].start)),
+                Frame::Run(t) => format!("run {}", lang.name(lang.tasks[*t as usize].start)),
+                Frame::Cond { yes, .. } => format!("cond {}", lang.name(*yes)),
+                Frame::CompEnd(t) => format!("end {}", lang.name(lang.tasks[*t as usize].start)),
+                Frame::Par(bs) => format!(
+                    "({})",
+                    bs.iter()
+                        .map(|b| {
+                            let members = self.sets[*b as usize].confs.iter();
+                            let members: Vec<_> = members.map(|m| self.describe(*m)).collect();
+                            format!("{{{}}}", members.join(", "))
+                        })
+                        .collect::<Vec<_>>()
+                        .join(" | ")
+                ),
+            });
+            cur = node.tail;
+        }
+        if out.is_empty() {
+            "EMPTY".into()
+        } else {
+            out.join("; ")
         }
     }
 
@@ -487,7 +690,9 @@ impl<'l> Machine<'l> {
             }
             Frame::Par(bs) => {
                 for b in bs.iter() {
-                    self.expected(*b, out);
+                    for l in self.sets[*b as usize].expected.iter() {
+                        push_unique(out, *l);
+                    }
                 }
             }
             Frame::Rest { .. } | Frame::Sym(_) => {}
@@ -508,23 +713,6 @@ fn push_unique<T: PartialEq>(v: &mut Vec<T>, x: T) {
     if !v.contains(&x) {
         v.push(x);
     }
-}
-
-/// The cartesian product of the branch sets.
-fn product(sets: &[Vec<Conf>]) -> Vec<Vec<Conf>> {
-    let mut acc: Vec<Vec<Conf>> = vec![Vec::new()];
-    for set in sets {
-        let mut next = Vec::with_capacity(acc.len() * set.len());
-        for prefix in &acc {
-            for c in set {
-                let mut p = prefix.clone();
-                p.push(*c);
-                next.push(p);
-            }
-        }
-        acc = next;
-    }
-    acc
 }
 
 /// Where a membership check stopped.
@@ -568,14 +756,32 @@ impl<'l> Machine<'l> {
                     missing.push(node.tail);
                 }
                 if let Frame::Par(bs) = &node.frame {
-                    missing.extend(bs.iter().copied().filter(|b| !map.contains_key(b)));
+                    for b in bs.iter() {
+                        let members = self.sets[*b as usize].confs.iter().copied();
+                        missing.extend(members.filter(|m| !map.contains_key(m)));
+                    }
                 }
                 if !missing.is_empty() {
                     stack.extend(missing);
                     continue;
                 }
                 let frame = match &node.frame {
-                    Frame::Par(bs) => Frame::Par(bs.iter().map(|b| map[b]).collect()),
+                    Frame::Par(bs) => {
+                        let mut sets: Vec<BranchSet> = bs
+                            .iter()
+                            .map(|b| {
+                                let mut members: Vec<Conf> = self.sets[*b as usize]
+                                    .confs
+                                    .iter()
+                                    .map(|m| map[m])
+                                    .collect();
+                                members.sort_unstable();
+                                fresh.branch_set(&members)
+                            })
+                            .collect();
+                        sets.sort_unstable();
+                        Frame::Par(sets.into_boxed_slice())
+                    }
                     f => f.clone(),
                 };
                 let new = fresh.cons(frame, map[&node.tail]);

@@ -354,3 +354,69 @@ fn generator_yields_mostly_valid_programs() {
     }
     assert!(ok >= 60, "only {ok} of 200 random programs are valid");
 }
+
+/// `tests/data/slow/parallel_recursion.task` (recursion inside parallel strings inside
+/// parallel strings, whose unpacked derivation sets grew tenfold per event): the machine's
+/// listing of at most 6 events is the set equations' language.
+#[test]
+fn parallel_recursion_lists_the_language_of_the_set_equations() {
+    use E::{Composite, Cond, Nt, Par};
+    let a = || E::Servo("A".into());
+    let b = || E::Servo("B".into());
+    let x = |body: Vec<E>| Cond("x".into(), body, None);
+    let nts = vec![
+        // n0 -> (C_A n0, (x <> C_A C_A) (n0, n1)) | (x <> C_A C_A) (C_A, C_T) C_B
+        vec![
+            vec![Par(vec![
+                vec![a(), Nt(0)],
+                vec![x(vec![a(), a()]), Par(vec![vec![Nt(0)], vec![Nt(1)]])],
+            ])],
+            vec![
+                x(vec![a(), a()]),
+                Par(vec![vec![a()], vec![Composite("T".into(), 3)]]),
+                b(),
+            ],
+        ],
+        // n1 -> (y <> eps) ((x <> C_A) n1, n1) (eps, (C_A, C_A C_A)) | (n0 C_A, n2)
+        vec![
+            vec![
+                Cond("y".into(), vec![], None),
+                Par(vec![vec![x(vec![a()]), Nt(1)], vec![Nt(1)]]),
+                Par(vec![vec![], vec![Par(vec![vec![a()], vec![a(), a()]])]]),
+            ],
+            vec![Par(vec![vec![Nt(0), a()], vec![Nt(2)]])],
+        ],
+        // n2 -> eps | (x <> C_B)
+        vec![vec![], vec![x(vec![b()])]],
+        // inner: s -> C_A | C_A C_A
+        vec![vec![a()], vec![a(), a()]],
+    ];
+    let n = 6;
+    let mut r = Ref {
+        nts: &nts,
+        cur: vec![Sets::default(); nts.len()],
+        n,
+    };
+    r.fixpoint();
+    let main = r.cur[0].clone();
+    let mut reference: Lang = main
+        .s
+        .iter()
+        .map(|x| (x.clone(), Outcome::Success))
+        .collect();
+    reference.extend(main.f.iter().cloned());
+
+    let src = include_str!("../../../tests/data/slow/parallel_recursion.task");
+    let (_, an) = analyse_source(src).unwrap_or_else(|d| panic!("{d:#?}"));
+    let mut listing = Enumerator::new(&an.language, n);
+    let machine: Lang = listing
+        .by_ref()
+        .map(|(word, o)| {
+            let text = word.iter().map(|l| an.language.name(*l).to_string());
+            (text.collect(), o)
+        })
+        .collect();
+    assert!(!listing.exhausted());
+    assert_eq!(machine.len(), 100);
+    assert_eq!(machine, reference);
+}
