@@ -13,6 +13,7 @@
 use crate::distance::{Distances, Remaining};
 use crate::lang::{Elem, Label, Language, Outcome};
 use std::collections::{HashMap, HashSet};
+use std::sync::Arc;
 /// The arena's keys are small integers and frames, hashed millions of times by an
 /// enumeration; SipHash's protection against adversarial keys buys nothing here, and a
 /// fixed hash keeps runs reproducible (lookups only: no iteration order reaches a result).
@@ -107,7 +108,8 @@ struct Node {
 /// looking at every member again.
 #[derive(Debug)]
 struct BranchInfo {
-    confs: Box<[Conf]>,
+    /// Shared with the key of `Machine::set_index`: one allocation.
+    confs: Arc<[Conf]>,
     /// Some member has succeeded (`EMPTY`).
     succeeded: bool,
     /// Some member has failed (`FAILED`).
@@ -136,7 +138,7 @@ pub struct Machine<'l> {
     /// The branch sets of parallel strings, sorted, each interned once, with what
     /// `running` needs to know of them.
     sets: Vec<BranchInfo>,
-    set_index: HashMap<Box<[Conf]>, BranchSet, ArenaHash>,
+    set_index: HashMap<Arc<[Conf]>, BranchSet, ArenaHash>,
     /// With [`Machine::tracking_distances`]: the grammar's shortest words, and for each
     /// configuration the fewest events it needs to end as a member.
     distances: Option<Distances>,
@@ -145,10 +147,14 @@ pub struct Machine<'l> {
     /// immutable, and the members of a packed parallel string are shared by many
     /// configurations (and prefixes), so each is stepped by an event once.
     stepped: HashMap<(Conf, Label), Box<[Conf]>, ArenaHash>,
+    /// Whether to fill `stepped`: not for a [`Checker`], which steps most configurations
+    /// of a long trace once, so that remembering them costs more than it saves.
+    remember_steps: bool,
     /// Emptied buffers for `step` and `close`, which recurse: reused instead of allocated
     /// on every event.
     spare_confs: Vec<Vec<Conf>>,
     spare_seen: Vec<Seen>,
+    spare_labels: Vec<Label>,
     /// Expansions and steps done so far, and how many are allowed: see [`Machine::with_budget`].
     work: u64,
     budget: u64,
@@ -178,8 +184,10 @@ impl<'l> Machine<'l> {
             distances: None,
             remaining: vec![Remaining::DONE, Remaining::FAILED],
             stepped: HashMap::default(),
+            remember_steps: true,
             spare_confs: Vec::new(),
             spare_seen: Vec::new(),
+            spare_labels: Vec::new(),
             work: 0,
             budget,
         }
@@ -289,14 +297,15 @@ impl<'l> Machine<'l> {
             return *b;
         }
         let b = self.sets.len() as BranchSet;
-        let mut expected = Vec::new();
+        let mut expected = std::mem::take(&mut self.spare_labels);
         for c in confs {
             self.expected(*c, &mut expected);
         }
         expected.sort_unstable();
+        let shared: Arc<[Conf]> = confs.into();
         let info = BranchInfo {
-            expected: expected.into_boxed_slice(),
-            confs: confs.into(),
+            expected: expected.as_slice().into(),
+            confs: shared.clone(),
             succeeded: confs.contains(&EMPTY),
             failed: confs.contains(&FAILED),
             running: confs.iter().any(|c| self.runs[*c as usize]),
@@ -309,8 +318,10 @@ impl<'l> Machine<'l> {
                 None => Remaining::DONE,
             },
         };
+        expected.clear();
+        self.spare_labels = expected;
         self.sets.push(info);
-        self.set_index.insert(confs.into(), b);
+        self.set_index.insert(shared, b);
         b
     }
 
@@ -484,6 +495,10 @@ impl<'l> Machine<'l> {
     /// `out`, which may then hold duplicates: callers stepping a set deduplicate once.
     pub fn step(&mut self, c: Conf, e: Label, out: &mut Vec<Conf>) {
         if !self.charge(1) {
+            return;
+        }
+        if !self.remember_steps {
+            self.step_uncached(c, e, out);
             return;
         }
         if let Some(done) = self.stepped.get(&(c, e)) {
@@ -737,6 +752,7 @@ impl<'l> Machine<'l> {
     fn compacted(&self, roots: &[Conf]) -> (Machine<'l>, Vec<Conf>) {
         let mut fresh = Machine::with_budget(self.lang, self.budget);
         fresh.work = self.work;
+        fresh.remember_steps = self.remember_steps;
         let mut map: HashMap<Conf, Conf> = HashMap::from([(EMPTY, EMPTY), (FAILED, FAILED)]);
         for &root in roots {
             let mut stack = vec![root];
@@ -821,6 +837,7 @@ impl<'l> Checker<'l> {
     /// executor's checker has no budget.
     pub fn with_budget(lang: &'l Language, budget: u64) -> Checker<'l> {
         let mut machine = Machine::with_budget(lang, budget);
+        machine.remember_steps = false;
         let current = machine.initial();
         Checker {
             machine,
