@@ -115,27 +115,46 @@ impl Distances {
                 })
                 .collect(),
         };
+        // The alternatives of each nonterminal, nested ones (conditional bodies, parallel
+        // branches) first: `Language::new` numbers them in that order, nonterminal after
+        // nonterminal. Visiting the nonterminals backwards, each right after its
+        // alternatives, makes a chain of nonterminals defined in order converge in a few
+        // rounds (as the analysis's fixpoint does); any order gives the same fixpoint.
+        let mut groups = Vec::with_capacity(lang.nts.len() + 1);
+        let mut first = 0;
+        for (n, alts) in lang.nts.iter().enumerate() {
+            let end = alts
+                .iter()
+                .map(|a| *a as usize + 1)
+                .max()
+                .unwrap_or(first)
+                .max(first);
+            groups.push((Some(n), first..end));
+            first = end;
+        }
+        // What is left: the main alternative.
+        groups.insert(0, (None, first..lang.alts.len()));
         loop {
             let mut changed = false;
-            // Later alternatives first: a chain of nonterminals, defined in order,
-            // converges in a few rounds (as the analysis's fixpoint does).
-            for alt in (0..lang.alts.len()).rev() {
-                for pos in (0..lang.alts[alt].len()).rev() {
-                    let elem = d.elem(lang, &lang.alts[alt][pos]);
-                    let r = elem.then(d.suffixes[alt][pos + 1]);
-                    if r != d.suffixes[alt][pos] {
-                        d.suffixes[alt][pos] = r;
-                        changed = true;
+            for (n, alts) in groups.iter().rev() {
+                for alt in alts.clone() {
+                    for pos in (0..lang.alts[alt].len()).rev() {
+                        let elem = d.elem(lang, &lang.alts[alt][pos]);
+                        let r = elem.then(d.suffixes[alt][pos + 1]);
+                        if r != d.suffixes[alt][pos] {
+                            d.suffixes[alt][pos] = r;
+                            changed = true;
+                        }
                     }
                 }
-            }
-            for n in (0..lang.nts.len()).rev() {
-                let r = lang.nts[n]
-                    .iter()
-                    .fold(unknown, |r, a| r.or(d.suffixes[*a as usize][0]));
-                if r != d.nts[n] {
-                    d.nts[n] = r;
-                    changed = true;
+                if let Some(n) = *n {
+                    let r = lang.nts[n]
+                        .iter()
+                        .fold(unknown, |r, a| r.or(d.suffixes[*a as usize][0]));
+                    if r != d.nts[n] {
+                        d.nts[n] = r;
+                        changed = true;
+                    }
                 }
             }
             if !changed {
