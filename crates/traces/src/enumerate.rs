@@ -1,17 +1,20 @@
 //! Bounded, streaming enumeration of the predicted language: a depth-first
-//! walk of the trie of member prefixes, stepping *sets* of configurations so
-//! that each distinct (trace, outcome) is produced once even when the
-//! grammar is ambiguous. Memory grows with the bound, not with the number of
-//! traces produced.
+//! walk of the trie of the prefixes of members within the bound (a configuration
+//! that cannot end within the events left is dropped, [`Machine::remaining`]),
+//! stepping *sets* of configurations so that each distinct (trace, outcome) is
+//! produced once even when the grammar is ambiguous. The walk's stack grows with
+//! the bound, not with the number of traces produced; the machine's arena grows
+//! with the configurations visited.
 
 use crate::distance::NEVER;
 use crate::lang::{Label, Language, Outcome};
 use crate::machine::{Conf, Machine};
 
 /// The work an enumeration may do unless told otherwise (units of
-/// [`Machine::with_budget`]): a few seconds on the project's machines (0.2 to 0.4 µs a
-/// unit), about 200 times what listing the traces of up to 10 events of a generated
-/// program of 1,000 productions takes (92,000 units for 7,646 traces).
+/// [`Machine::with_budget`]): 10 to 20 seconds on the project's 2-core machine while
+/// others build (0.5 to 1 µs a unit on programs that need that many), about 1,000 times what listing the traces of up to 10 events of a generated
+/// program of 1,000 productions takes (18,985 units for 7,646 traces), and 6.6 times what
+/// listing `tests/data/slow/parallel_recursion.task` to 10 events does (3.0 million).
 pub const DEFAULT_WORK_BUDGET: u64 = 20_000_000;
 
 struct Node {
