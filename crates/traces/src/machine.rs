@@ -13,7 +13,7 @@
 use crate::distance::{Distances, Remaining};
 use crate::lang::{Elem, Label, Language, Outcome};
 use std::collections::{HashMap, HashSet};
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 /// The arena's keys are small integers and frames, hashed millions of times by an
 /// enumeration; SipHash's protection against adversarial keys buys nothing here, and a
 /// fixed hash keeps runs reproducible (lookups only: no iteration order reaches a result).
@@ -122,8 +122,8 @@ struct BranchInfo {
     remaining: Remaining,
     /// The events its members can take next: the members of packed parallel strings are
     /// shared, and collecting their events anew for every configuration would unfold the
-    /// sharing.
-    expected: Box<[Label]>,
+    /// sharing. Filled when first asked for: a checker asks only where a trace fails.
+    expected: OnceLock<Box<[Label]>>,
 }
 
 /// The interning arena of configurations for one language.
@@ -154,7 +154,6 @@ pub struct Machine<'l> {
     /// on every event.
     spare_confs: Vec<Vec<Conf>>,
     spare_seen: Vec<Seen>,
-    spare_labels: Vec<Label>,
     /// Expansions and steps done so far, and how many are allowed: see [`Machine::with_budget`].
     work: u64,
     budget: u64,
@@ -187,7 +186,6 @@ impl<'l> Machine<'l> {
             remember_steps: true,
             spare_confs: Vec::new(),
             spare_seen: Vec::new(),
-            spare_labels: Vec::new(),
             work: 0,
             budget,
         }
@@ -297,14 +295,9 @@ impl<'l> Machine<'l> {
             return *b;
         }
         let b = self.sets.len() as BranchSet;
-        let mut expected = std::mem::take(&mut self.spare_labels);
-        for c in confs {
-            self.expected(*c, &mut expected);
-        }
-        expected.sort_unstable();
         let shared: Arc<[Conf]> = confs.into();
         let info = BranchInfo {
-            expected: expected.as_slice().into(),
+            expected: OnceLock::new(),
             confs: shared.clone(),
             succeeded: confs.contains(&EMPTY),
             failed: confs.contains(&FAILED),
@@ -318,8 +311,6 @@ impl<'l> Machine<'l> {
                 None => Remaining::DONE,
             },
         };
-        expected.clear();
-        self.spare_labels = expected;
         self.sets.push(info);
         self.set_index.insert(shared, b);
         b
@@ -684,6 +675,19 @@ impl<'l> Machine<'l> {
     }
 
     /// The events `c` can take next.
+    /// The events the members of branch set `b` can take next, collected once.
+    fn branch_expected(&self, b: BranchSet) -> &[Label] {
+        let info = &self.sets[b as usize];
+        info.expected.get_or_init(|| {
+            let mut out = Vec::new();
+            for m in info.confs.iter() {
+                self.expected(*m, &mut out);
+            }
+            out.sort_unstable();
+            out.into_boxed_slice()
+        })
+    }
+
     pub fn expected(&self, c: Conf, out: &mut Vec<Label>) {
         let Some(node) = self.node(c) else {
             return;
@@ -705,7 +709,7 @@ impl<'l> Machine<'l> {
             }
             Frame::Par(bs) => {
                 for b in bs.iter() {
-                    for l in self.sets[*b as usize].expected.iter() {
+                    for l in self.branch_expected(*b).iter() {
                         push_unique(out, *l);
                     }
                 }
