@@ -104,12 +104,15 @@ struct Node {
     tail: Conf,
 }
 
-/// One interned branch set and what a parallel string needs to know of it without
-/// looking at every member again.
-#[derive(Debug)]
-struct BranchInfo {
-    /// Shared with the key of `Machine::set_index`: one allocation.
-    confs: Arc<[Conf]>,
+/// A branch set of one configuration is that configuration with this bit set, not
+/// interned: in ordinary programs a branch is in one state at a time, and interning each
+/// state as a set would cost an allocation and a hash entry whenever a branch moves.
+const SINGLE: BranchSet = 1 << 31;
+
+/// What a parallel string needs to know of a branch set without looking at every member
+/// again.
+#[derive(Debug, Clone, Copy)]
+struct BranchFlags {
     /// Some member has succeeded (`EMPTY`).
     succeeded: bool,
     /// Some member has failed (`FAILED`).
@@ -120,6 +123,14 @@ struct BranchInfo {
     live: bool,
     /// The fewest events its members need (when the machine tracks distances).
     remaining: Remaining,
+}
+
+/// One interned branch set of several configurations.
+#[derive(Debug)]
+struct BranchInfo {
+    /// Shared with the key of `Machine::set_index`: one allocation.
+    confs: Arc<[Conf]>,
+    flags: BranchFlags,
     /// The events its members can take next: the members of packed parallel strings are
     /// shared, and collecting their events anew for every configuration would unfold the
     /// sharing. Filled when first asked for: a checker asks only where a trace fails.
@@ -222,9 +233,7 @@ impl<'l> Machine<'l> {
             Frame::Cond {
                 body, else_body, ..
             } => d.condition(*body, *else_body),
-            Frame::Par(bs) => {
-                Remaining::parallel(bs.iter().map(|b| self.sets[*b as usize].remaining))
-            }
+            Frame::Par(bs) => Remaining::parallel(bs.iter().map(|b| self.flags(*b).remaining)),
             Frame::CompEnd(_) => Remaining {
                 succeed: 1,
                 stop: 1,
@@ -267,15 +276,16 @@ impl<'l> Machine<'l> {
             return *c;
         }
         let c = self.nodes.len() as Conf;
+        assert!(c < SINGLE, "more configurations than branch sets can name");
         let runs = match &node.frame {
             Frame::Run(_) => true,
             Frame::Par(bs) => {
                 // Some combination has a running branch and every other branch running or
                 // ended: every branch has a member running or ended, one has one running.
                 bs.iter().all(|b| {
-                    let b = &self.sets[*b as usize];
-                    b.running || b.succeeded || b.failed
-                }) && bs.iter().any(|b| self.sets[*b as usize].running)
+                    let f = self.flags(*b);
+                    f.running || f.succeeded || f.failed
+                }) && bs.iter().any(|b| self.flags(*b).running)
             }
             _ => false,
         };
@@ -289,31 +299,81 @@ impl<'l> Machine<'l> {
         c
     }
 
-    /// Intern a branch set (sorted, without duplicates).
+    /// Intern a branch set (sorted, without duplicates, not empty).
     fn branch_set(&mut self, confs: &[Conf]) -> BranchSet {
+        if let [c] = confs {
+            return *c | SINGLE;
+        }
         if let Some(b) = self.set_index.get(confs) {
             return *b;
         }
         let b = self.sets.len() as BranchSet;
+        assert!(b < SINGLE, "more branch sets than can be named");
         let shared: Arc<[Conf]> = confs.into();
+        let flags = confs
+            .iter()
+            .map(|c| self.conf_flags(*c))
+            .reduce(|a, b| BranchFlags {
+                succeeded: a.succeeded || b.succeeded,
+                failed: a.failed || b.failed,
+                running: a.running || b.running,
+                live: a.live || b.live,
+                remaining: a.remaining.or(b.remaining),
+            })
+            .expect("a branch set is not empty");
         let info = BranchInfo {
             expected: OnceLock::new(),
             confs: shared.clone(),
-            succeeded: confs.contains(&EMPTY),
-            failed: confs.contains(&FAILED),
-            running: confs.iter().any(|c| self.runs[*c as usize]),
-            live: confs.iter().any(|c| *c != EMPTY && *c != FAILED),
-            remaining: match self.distances {
-                Some(_) => confs
-                    .iter()
-                    .map(|c| self.remaining[*c as usize])
-                    .fold(Remaining::NONE, Remaining::or),
-                None => Remaining::DONE,
-            },
+            flags,
         };
         self.sets.push(info);
         self.set_index.insert(shared, b);
         b
+    }
+
+    /// The flags of the branch set that is `c` alone.
+    fn conf_flags(&self, c: Conf) -> BranchFlags {
+        BranchFlags {
+            succeeded: c == EMPTY,
+            failed: c == FAILED,
+            running: self.runs[c as usize],
+            live: c != EMPTY && c != FAILED,
+            remaining: match self.distances {
+                Some(_) => self.remaining[c as usize],
+                None => Remaining::DONE,
+            },
+        }
+    }
+
+    fn flags(&self, b: BranchSet) -> BranchFlags {
+        if b & SINGLE != 0 {
+            self.conf_flags(b & !SINGLE)
+        } else {
+            self.sets[b as usize].flags
+        }
+    }
+
+    fn member_count(&self, b: BranchSet) -> usize {
+        if b & SINGLE != 0 {
+            1
+        } else {
+            self.sets[b as usize].confs.len()
+        }
+    }
+
+    /// Member `k` of branch set `b`.
+    fn member(&self, b: BranchSet, k: usize) -> Conf {
+        if b & SINGLE != 0 {
+            b & !SINGLE
+        } else {
+            self.sets[b as usize].confs[k]
+        }
+    }
+
+    fn members(&self, b: BranchSet) -> Vec<Conf> {
+        (0..self.member_count(b))
+            .map(|k| self.member(b, k))
+            .collect()
     }
 
     fn node(&self, c: Conf) -> Option<&Node> {
@@ -463,8 +523,7 @@ impl<'l> Machine<'l> {
     /// every branch may have ended and one may have failed, and the parallel string itself
     /// for the combinations where some branch still has to move.
     fn finish_par(&mut self, mut branches: Vec<BranchSet>, tail: Conf, out: &mut Vec<Conf>) {
-        let sets = &self.sets;
-        let info = |b: &BranchSet| &sets[*b as usize];
+        let info = |b: &BranchSet| self.flags(*b);
         if branches.iter().all(|b| info(b).succeeded) {
             out.push(tail);
         } else if branches.iter().all(|b| info(b).succeeded || info(b).failed)
@@ -573,8 +632,8 @@ impl<'l> Machine<'l> {
                         continue;
                     }
                     let mut moved = self.spare();
-                    for k in 0..self.sets[*b as usize].confs.len() {
-                        let m = self.sets[*b as usize].confs[k];
+                    for k in 0..self.member_count(*b) {
+                        let m = self.member(*b, k);
                         if m != EMPTY && m != FAILED {
                             self.step(m, e, &mut moved);
                         }
@@ -657,8 +716,9 @@ impl<'l> Machine<'l> {
                     "({})",
                     bs.iter()
                         .map(|b| {
-                            let members = self.sets[*b as usize].confs.iter();
-                            let members: Vec<_> = members.map(|m| self.describe(*m)).collect();
+                            let members = self.members(*b);
+                            let members: Vec<_> =
+                                members.iter().map(|m| self.describe(*m)).collect();
                             format!("{{{}}}", members.join(", "))
                         })
                         .collect::<Vec<_>>()
@@ -674,8 +734,8 @@ impl<'l> Machine<'l> {
         }
     }
 
-    /// The events `c` can take next.
-    /// The events the members of branch set `b` can take next, collected once.
+    /// The events the members of branch set `b`, of several configurations, can take
+    /// next, collected once.
     fn branch_expected(&self, b: BranchSet) -> &[Label] {
         let info = &self.sets[b as usize];
         info.expected.get_or_init(|| {
@@ -688,6 +748,7 @@ impl<'l> Machine<'l> {
         })
     }
 
+    /// The events `c` can take next.
     pub fn expected(&self, c: Conf, out: &mut Vec<Label>) {
         let Some(node) = self.node(c) else {
             return;
@@ -709,6 +770,10 @@ impl<'l> Machine<'l> {
             }
             Frame::Par(bs) => {
                 for b in bs.iter() {
+                    if b & SINGLE != 0 {
+                        self.expected(b & !SINGLE, out);
+                        continue;
+                    }
                     for l in self.branch_expected(*b).iter() {
                         push_unique(out, *l);
                     }
@@ -777,7 +842,7 @@ impl<'l> Machine<'l> {
                 }
                 if let Frame::Par(bs) = &node.frame {
                     for b in bs.iter() {
-                        let members = self.sets[*b as usize].confs.iter().copied();
+                        let members = self.members(*b).into_iter();
                         missing.extend(members.filter(|m| !map.contains_key(m)));
                     }
                 }
@@ -790,11 +855,8 @@ impl<'l> Machine<'l> {
                         let mut sets: Vec<BranchSet> = bs
                             .iter()
                             .map(|b| {
-                                let mut members: Vec<Conf> = self.sets[*b as usize]
-                                    .confs
-                                    .iter()
-                                    .map(|m| map[m])
-                                    .collect();
+                                let mut members: Vec<Conf> =
+                                    self.members(*b).iter().map(|m| map[m]).collect();
                                 members.sort_unstable();
                                 fresh.branch_set(&members)
                             })
