@@ -56,8 +56,9 @@ fn programs_match_their_snapshots() {
     });
 }
 
-/// `taskgram traces` on a program whose derivation sets blow up: it stops at its work
-/// limit, says so in the listing, in the JSON and on stderr, and exits normally.
+/// `taskgram traces` on a program whose listing needs more work than its limit allows: it
+/// stops at its work limit, says so in the listing, in the JSON and on stderr, and exits
+/// normally.
 #[test]
 fn traces_stops_at_its_work_limit_and_says_so() {
     let path =
@@ -67,33 +68,34 @@ fn traces_stops_at_its_work_limit_and_says_so() {
         let cfg = traces::TracesConfig {
             max_len: None,
             limit: traces::DEFAULT_LIMIT,
-            // Enough for every trace of at most 4 events (about 1.3 million units), not 5.
+            // Enough for every trace of at most 9 events (about 0.64 million units for the
+            // listings of 0 to 9 together), not 10 (about 3 million).
             work_limit: 2_000_000,
             format,
         };
         let (mut out, mut err) = (Vec::new(), Vec::new());
         let summary = traces::run(&loaded, &cfg, &mut out, &mut err).unwrap();
         assert!(summary.exhausted && summary.truncated, "{summary:?}");
-        assert_eq!(summary.complete_max_len, Some(4), "{summary:?}");
+        assert_eq!(summary.complete_max_len, Some(9), "{summary:?}");
         assert!(!summary.limit_hit);
         let out = String::from_utf8(out).unwrap();
         let err = String::from_utf8(err).unwrap();
         assert!(err.contains("reached its work limit of 2000000"), "{err}");
         assert!(
-            err.contains("`--max-len 4` lists every trace of at most 4 events"),
+            err.contains("`--max-len 9` lists every trace of at most 9 events"),
             "{err}"
         );
         match format {
             Format::Text => assert!(
                 out.contains("stopped at the work limit (2000000), so members of at most 10 events may be missing")
-                    && out.contains("the traces of at most 4 events can be listed whole within the limit: --max-len 4"),
+                    && out.contains("the traces of at most 9 events can be listed whole within the limit: --max-len 9"),
                 "{out}"
             ),
             Format::Json => {
                 let v: serde_json::Value = serde_json::from_str(&out).unwrap();
                 assert_eq!(v["exhausted"], true);
                 assert_eq!(v["truncated"], true);
-                assert_eq!(v["complete_max_len"], 4);
+                assert_eq!(v["complete_max_len"], 9);
             }
         }
     }
