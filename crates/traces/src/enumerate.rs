@@ -1,16 +1,20 @@
 //! Bounded, streaming enumeration of the predicted language: a depth-first
-//! walk of the trie of member prefixes, stepping *sets* of configurations so
-//! that each distinct (trace, outcome) is produced once even when the
-//! grammar is ambiguous. Memory grows with the bound, not with the number of
-//! traces produced.
+//! walk of the trie of the prefixes of members within the bound (a configuration
+//! that cannot end within the events left is dropped, [`Machine::remaining`]),
+//! stepping *sets* of configurations so that each distinct (trace, outcome) is
+//! produced once even when the grammar is ambiguous. The walk's stack grows with
+//! the bound, not with the number of traces produced; the machine's arena grows
+//! with the configurations visited.
 
+use crate::distance::NEVER;
 use crate::lang::{Label, Language, Outcome};
 use crate::machine::{Conf, Machine};
 
 /// The work an enumeration may do unless told otherwise (units of
-/// [`Machine::with_budget`]): a few seconds on the project's machines (0.2 to 0.4 µs a
-/// unit), about 200 times what listing the traces of up to 10 events of a generated
-/// program of 1,000 productions takes (92,000 units for 7,646 traces).
+/// [`Machine::with_budget`]): 10 to 20 seconds on the project's 2-core machine while
+/// others build (0.5 to 1 µs a unit on programs that need that many), about 1,000 times what listing the traces of up to 10 events of a generated
+/// program of 1,000 productions takes (18,985 units for 7,646 traces), and 6.6 times what
+/// listing `tests/data/slow/parallel_recursion.task` to 10 events does (3.0 million).
 pub const DEFAULT_WORK_BUDGET: u64 = 20_000_000;
 
 struct Node {
@@ -50,7 +54,7 @@ impl<'l> Enumerator<'l> {
     /// [`Enumerator::exhausted`]) after `budget` units of work.
     pub fn with_budget(lang: &'l Language, max_len: usize, budget: u64) -> Enumerator<'l> {
         Enumerator {
-            machine: Machine::with_budget(lang, budget),
+            machine: Machine::with_budget(lang, budget).tracking_distances(),
             stack: Vec::new(),
             word: Vec::new(),
             max_len,
@@ -77,6 +81,22 @@ impl<'l> Enumerator<'l> {
     /// bound exist (so the list is not the whole language).
     pub fn longer_exists(&self) -> bool {
         self.longer_exists
+    }
+
+    /// Drop the configurations that cannot end as a member within the events the bound
+    /// leaves after the current word and `ahead` more: nothing they lead to is listed.
+    /// Without this the walk visits every prefix of every longer member, and a program
+    /// with parallel strings around recursion has millions of them within ten events.
+    fn prune(&mut self, confs: &mut Vec<Conf>, ahead: usize) {
+        let left = self.max_len.saturating_sub(self.word.len() + ahead);
+        let machine = &self.machine;
+        let mut longer = false;
+        confs.retain(|c| {
+            let r = machine.remaining(*c);
+            longer |= r < NEVER && r as usize > left;
+            r as usize <= left
+        });
+        self.longer_exists |= longer;
     }
 
     fn enter(&mut self, confs: Vec<Conf>) {
@@ -153,11 +173,12 @@ impl Iterator for Enumerator<'_> {
     fn next(&mut self) -> Option<Self::Item> {
         if !self.started {
             self.started = true;
-            let init = self.machine.initial();
+            let mut init = self.machine.initial();
             if self.machine.exhausted() {
                 self.exhausted = true;
                 return None;
             }
+            self.prune(&mut init, 0);
             self.enter(init);
         }
         if self.exhausted {
@@ -183,6 +204,7 @@ impl Iterator for Enumerator<'_> {
                 }
                 succ.sort_unstable();
                 succ.dedup();
+                self.prune(&mut succ, 1);
                 if succ.is_empty() {
                     continue;
                 }
