@@ -58,9 +58,9 @@ Example:\n  taskgram traces scenarios/paper-fig1/fig1.task"
         /// Stop after this many traces (the output then says it is truncated).
         #[arg(long, value_name = "N", default_value_t = traces::DEFAULT_LIMIT)]
         limit: usize,
-        /// Stop after this much work (a unit is one derivation step, a fraction of a
-        /// microsecond): a program with parallel strings around recursion can have
-        /// exponentially many derivations in flight; the output then says it stopped.
+        /// Stop after this much work (a unit is one derivation step, about a
+        /// microsecond): a program can have exponentially many traces, or derivations in
+        /// flight, in the bound; the output then says it stopped.
         #[arg(long, value_name = "UNITS", default_value_t = traces::DEFAULT_WORK_LIMIT)]
         work_limit: u64,
         #[arg(long, value_enum, default_value_t = Format::Text)]

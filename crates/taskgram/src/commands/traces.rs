@@ -182,9 +182,9 @@ pub fn run(
         writeln!(
             err,
             "note: truncated: the listing reached its work limit of {} after {} traces. \
-             Parallel strings around recursion make the sets of derivations this program can be in \
-             grow exponentially with the trace; lower --max-len, or raise --work-limit \
-             (a unit is a fraction of a microsecond).",
+             The number of traces, or the derivations in flight (recursion that keeps two \
+             stacks apart, say), grow exponentially with the bound; lower --max-len, or raise \
+             --work-limit (a unit is about a microsecond).",
             cfg.work_limit, summary.count
         )?;
         if let Some(k) = summary.complete_max_len {
