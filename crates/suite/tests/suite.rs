@@ -154,8 +154,11 @@ fn bundled_suite_meets_every_point_and_a_sixth_of_the_traces(mut report: TestRep
             "fig1.task",
             "insert.task",
             "preshape.task",
+            "tighten.task",
             "search.task",
             "glue.task",
+            "compliant.task",
+            "rigid.task",
             "follow.task"
         ]
     );
