@@ -84,15 +84,6 @@ fn box_size(sc: &Scenario, name: &str) -> ([f64; 3], [f64; 3]) {
     }
 }
 
-fn tick_of(report: &taskgram_exec::RunReport, label: &str) -> u64 {
-    report
-        .events
-        .iter()
-        .find(|e| e.label == label)
-        .unwrap_or_else(|| panic!("no {label} in {:?}", report.trace()))
-        .tick
-}
-
 fn peg_at(track: &PegTrack, tick: u64) -> [f64; 3] {
     track
         .positions
@@ -133,7 +124,7 @@ fn the_nominal_insertion_reaches_the_bottom_of_a_hole_1_mm_wider_than_the_peg() 
     );
     // When the insertion ends, the peg's tip is at the hole's bottom (within
     // 0.3 mm: the contact's give under 10 N).
-    let end = peg_at(&track, tick_of(&report, "G_insert"));
+    let end = peg_at(&track, common::tick_of(&report, "G_insert"));
     let tip = end[2] - height / 2.0;
     assert!(
         (tip - HOLE_BOTTOM_Z).abs() < 0.0003,
@@ -151,13 +142,13 @@ fn the_cad_hole_takes_the_peg_to_the_bottom_as_the_box_built_one_does() {
         hole.is_some_and(|o| matches!(o.shape, ShapeSpec::Mesh(_))),
         "{hole:?}"
     );
-    let end = peg_at(&cad_track, tick_of(&cad, "G_insert"));
+    let end = peg_at(&cad_track, common::tick_of(&cad, "G_insert"));
     let tip = end[2] - 0.04;
     assert!(
         (tip - HOLE_BOTTOM_Z).abs() < 0.0003,
         "the peg's tip ended at z = {tip}, the CAD hole's bottom is at {HOLE_BOTTOM_Z}"
     );
-    let boxes_end = peg_at(&boxes_track, tick_of(&boxes, "G_insert"));
+    let boxes_end = peg_at(&boxes_track, common::tick_of(&boxes, "G_insert"));
     for e in &cad.events {
         let other = boxes.events.iter().find(|b| b.label == e.label);
         println!(
@@ -178,8 +169,8 @@ fn the_detached_peg_breaks_the_inherited_invariant_inside_the_hole() {
     let (sc, report, track) = run_tracked("detach");
     // ¬I_insert comes during the insertion step, with the peg's tip already
     // below the hole's top (the fault is mid-insertion, not before it).
-    let broke = tick_of(&report, "¬I_insert");
-    assert!(tick_of(&report, "C_push_in") < broke);
+    let broke = common::tick_of(&report, "¬I_insert");
+    assert!(common::tick_of(&report, "C_push_in") < broke);
     let (wall, wall_at) = box_size(&sc, "hole_wall_left");
     let (rim, rim_at) = box_size(&sc, "hole_rim_left");
     let top = (wall_at[2] + wall[2] / 2.0).max(rim_at[2] + rim[2] / 2.0);
@@ -196,7 +187,7 @@ fn the_jammed_peg_stays_on_top_of_the_wall() {
     let (_, report, track) = run_tracked("jam");
     // Pressing for the whole of `push_in`'s timeout gets the peg no deeper
     // than the top of the hole (z = 0.05): its tip stays above it.
-    let start = tick_of(&report, "C_push_in");
+    let start = common::tick_of(&report, "C_push_in");
     let lowest_tip = track
         .positions
         .iter()

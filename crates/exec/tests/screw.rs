@@ -58,15 +58,6 @@ fn run_tracked(name: &str) -> (RunReport, NutTrack) {
     (report, track)
 }
 
-fn tick_of(report: &RunReport, label: &str) -> u64 {
-    report
-        .events
-        .iter()
-        .find(|e| e.label == label)
-        .unwrap_or_else(|| panic!("no {label} in {:?}", report.trace()))
-        .tick
-}
-
 /// The largest turn of the nut from where it started, either way, rad.
 fn largest_turn(track: &NutTrack) -> f64 {
     track
@@ -84,7 +75,7 @@ fn every_screw_scenario_realizes_its_expected_trace_and_together_they_cover_the_
 #[test]
 fn the_nominal_nut_seats_after_its_run_of_one_radian() {
     let (report, track) = run_tracked("nominal");
-    let seated = tick_of(&report, "G_turn");
+    let seated = common::tick_of(&report, "G_turn");
     let (_, yaw, _) = track
         .samples
         .iter()

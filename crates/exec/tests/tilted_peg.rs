@@ -62,15 +62,6 @@ fn run_tracked(name: &str) -> (RunReport, ToolTrack) {
     (report, track)
 }
 
-fn tick_of(report: &RunReport, label: &str) -> u64 {
-    report
-        .events
-        .iter()
-        .find(|e| e.label == label)
-        .unwrap_or_else(|| panic!("no {label} in {:?}", report.trace()))
-        .tick
-}
-
 fn at(track: &ToolTrack, tick: u64) -> (f64, [f64; 3]) {
     let &(_, t, p) = track
         .ticks
@@ -95,13 +86,13 @@ fn every_rigid_scenario_realizes_its_trace_and_together_they_cover_the_program()
 #[test]
 fn with_torque_compliance_the_tilted_peg_turns_as_it_goes_and_reaches_the_bottom() {
     let (report, track) = run_tracked("nominal");
-    let (start_tilt, _) = at(&track, tick_of(&report, "C_insert"));
+    let (start_tilt, _) = at(&track, common::tick_of(&report, "C_insert"));
     assert!(
         (start_tilt - 3.0 * DEG).abs() < 0.05 * DEG,
         "the peg starts 3° off: {:.3}°",
         start_tilt / DEG
     );
-    let (end_tilt, end) = at(&track, tick_of(&report, "G_insert"));
+    let (end_tilt, end) = at(&track, common::tick_of(&report, "G_insert"));
     // 3° off, a 30 mm peg fits the 31 mm hole only about 21 mm below the
     // chamfer; at the bottom, 30 mm deep, 1.9° is the most it can lean
     assert!(
@@ -120,7 +111,7 @@ fn with_torque_compliance_the_tilted_peg_turns_as_it_goes_and_reaches_the_bottom
 #[test]
 fn with_the_rotations_held_the_same_peg_wedges_about_20_mm_deep() {
     let (report, track) = run_tracked("rigid-jam");
-    let from = tick_of(&report, "C_insert");
+    let from = common::tick_of(&report, "C_insert");
     let tilts = track.ticks.iter().filter(|(k, _, _)| *k >= from);
     let (lo, hi) = tilts.fold((f64::MAX, f64::MIN), |(lo, hi), (_, t, _)| {
         (lo.min(*t), hi.max(*t))

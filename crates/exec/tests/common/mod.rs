@@ -25,6 +25,16 @@ pub fn run_scenario(family: &str, name: &str) -> (Scenario, RunReport) {
     (sc, report)
 }
 
+/// The tick of the first event labelled `label` in a run's trace.
+pub fn tick_of(report: &RunReport, label: &str) -> u64 {
+    report
+        .events
+        .iter()
+        .find(|e| e.label == label)
+        .unwrap_or_else(|| panic!("no {label} in {:?}", report.trace()))
+        .tick
+}
+
 /// The realized trace is a member of the predicted language and meets the
 /// scenario's expectation.
 pub fn assert_member_and_expected(name: &str, report: &RunReport) {
