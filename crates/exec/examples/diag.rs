@@ -1,5 +1,6 @@
 //! Print the pose, tilt and yaw of one movable object against the tool, per tick (a tuning aid):
 //! `cargo run --release -p taskgram-exec --example diag -- SCENARIO OBJECT [FROM] [TO] [EVERY]`
+//! (`DIAG_VERBOSE=1` adds every predicate's margin and every joint's position)
 use taskgram_record::{EventRecord, RecordError, Recorder, RunHeader, RunSummary, TickSample};
 
 struct Diag {
@@ -8,6 +9,8 @@ struct Diag {
     from: f64,
     to: f64,
     every: u64,
+    /// `DIAG_VERBOSE=1`: every predicate's margin and every joint, per printed tick.
+    verbose: bool,
 }
 
 fn tilt_deg(q: [f64; 4]) -> f64 {
@@ -77,6 +80,23 @@ impl Recorder for Diag {
             s.joint_positions_rad[n - 1],
             s.active_tasks.join(","),
         );
+        if self.verbose {
+            let margins: Vec<String> = s
+                .predicates
+                .iter()
+                .map(|p| format!("{}={:+.3}", p.name, p.margin))
+                .collect();
+            let joints: Vec<String> = s
+                .joint_positions_rad
+                .iter()
+                .map(|q| format!("{q:+.4}"))
+                .collect();
+            println!(
+                "        margins {} joints [{}]",
+                margins.join(" "),
+                joints.join(" ")
+            );
+        }
         Ok(())
     }
     fn finish(&mut self, summary: &RunSummary) -> Result<(), RecordError> {
@@ -94,6 +114,7 @@ fn main() {
         from: args.get(3).and_then(|s| s.parse().ok()).unwrap_or(0.0),
         to: args.get(4).and_then(|s| s.parse().ok()).unwrap_or(f64::MAX),
         every: args.get(5).and_then(|s| s.parse().ok()).unwrap_or(20),
+        verbose: std::env::var_os("DIAG_VERBOSE").is_some(),
     };
     let r = taskgram_exec::run(&sc, &mut d, &Default::default()).expect("run");
     println!("{:?}", r.trace());

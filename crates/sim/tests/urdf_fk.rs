@@ -1,7 +1,8 @@
 //! Every link placed exactly as the URDF says: our loader against pinocchio's forward
 //! kinematics of the same files (`tests/data/urdf/fk/make_fixtures.py` wrote the fixtures),
 //! at random joint values, for the bundled UR5e and vendor arms with `continuous` joints,
-//! rotated joint origins and a `mimic` finger.
+//! rotated joint origins and a `mimic` finger. Robots whose links would overlap at random joints
+//! are checked as copies without their collision geometry (the frames are the same).
 
 use std::path::{Path, PathBuf};
 
@@ -37,8 +38,9 @@ fn pose(p: &[f64; 7]) -> Isometry3<f64> {
     )
 }
 
-/// Loads `name`'s URDF at each sample's joints and returns every disagreement with pinocchio.
-fn disagreements(name: &str) -> (usize, Vec<String>) {
+/// Loads `name`'s URDF at each sample's joints and returns the number of samples, of poses
+/// compared, and every disagreement with pinocchio.
+fn disagreements(name: &str) -> (usize, usize, Vec<String>) {
     let dir = fixture_dir();
     let text = std::fs::read_to_string(dir.join(format!("{name}.fk.json"))).expect("fixture");
     let fixture: Fixture = serde_json::from_str(&text).expect("fixture parses");
@@ -79,14 +81,15 @@ fn disagreements(name: &str) -> (usize, Vec<String>) {
             }
         }
     }
-    (compared, bad)
+    (fixture.samples.len(), compared, bad)
 }
 
 fn check(name: &str) {
-    let (compared, bad) = disagreements(name);
+    let (samples, compared, bad) = disagreements(name);
+    // Every link of every sample (the link count is asserted per sample above).
     assert!(
-        compared >= 10 * 10,
-        "{name}: only {compared} poses compared"
+        samples >= 10 && compared >= samples * 7,
+        "{name}: only {compared} poses in {samples} samples compared"
     );
     assert!(
         bad.is_empty(),
@@ -114,4 +117,20 @@ fn the_kinova_with_continuous_joints_and_rotated_origins_places_every_link_as_it
 #[test]
 fn the_panda_and_its_mimic_finger_place_every_link_as_their_urdf_says() {
     check("panda");
+}
+
+#[test]
+fn the_bundled_peg_and_gripper_arms_place_every_link_as_their_urdfs_say() {
+    check("ur5e_peg");
+    check("ur5e_gripper");
+}
+
+#[test]
+fn the_vendored_xarm7_places_every_link_as_its_urdf_says() {
+    check("xarm7");
+}
+
+#[test]
+fn the_vendored_five_joint_so100_places_every_link_as_its_urdf_says() {
+    check("so100");
 }

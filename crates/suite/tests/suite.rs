@@ -159,7 +159,8 @@ fn bundled_suite_meets_every_point_and_a_sixth_of_the_traces(mut report: TestRep
             "glue.task",
             "compliant.task",
             "rigid.task",
-            "follow.task"
+            "follow.task",
+            "fig1.task"
         ]
     );
     let peg_gate = gate

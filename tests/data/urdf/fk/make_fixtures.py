@@ -31,6 +31,7 @@ REPO = HERE.parents[3]
 ERD_DIST = importlib.metadata.distribution("example-robot-data")
 ERD = pathlib.Path(ERD_DIST.locate_file("cmeel.prefix/share/example-robot-data/robots"))
 SAMPLES = 10
+VENDOR = REPO / "robots/vendor/example-robot-data/robots"
 
 # name -> (source URDF, licence files to keep beside the copy, or None for a bundled robot)
 ROBOTS = {
@@ -47,6 +48,14 @@ ROBOTS = {
         ERD / "ur_description/urdf/ur5_robot.urdf",
         [ERD / "ur_description/README.md"],
     ),
+    # Appended (the seeded samples of the robots above stay as they were): the other bundled
+    # arms, and the vendor arms kept with their meshes and licences in robots/vendor. Random
+    # joints make their links overlap, which the loader refuses, so these are stripped copies
+    # too (no licence to copy: theirs is in the repository already).
+    "ur5e_peg": (REPO / "robots/ur5e_peg/ur5e_peg.urdf", []),
+    "ur5e_gripper": (REPO / "robots/ur5e_gripper/ur5e_gripper.urdf", []),
+    "xarm7": (VENDOR / "xarm_description/urdf/xarm7.urdf", []),
+    "so100": (VENDOR / "so_arm_description/urdf/so100.urdf", []),
 }
 DROP = {"visual", "collision", "gazebo", "transmission"}
 
@@ -59,8 +68,13 @@ def strip(source: pathlib.Path, target: pathlib.Path) -> None:
             if child.tag in DROP:
                 parent.remove(child)
     ET.indent(tree)
+    origin = (
+        str(source.relative_to(REPO))
+        if source.is_relative_to(REPO)
+        else f"{source.name} from example-robot-data ({source.parent.parent.name})"
+    )
     header = (
-        f"<!-- {source.name} from example-robot-data ({source.parent.parent.name}), "
+        f"<!-- {origin}, "
         "visual, collision, gazebo and transmission elements removed by make_fixtures.py -->\n"
     )
     target.write_text('<?xml version="1.0"?>\n' + header + ET.tostring(root, encoding="unicode") + "\n")
