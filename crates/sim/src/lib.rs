@@ -54,6 +54,13 @@
 //!   [`SERVO_DAMPING_RATIO`], effort limited by the URDF's `limit effort` (see
 //!   [`Sim::set_joint_max_effort`]), with [`JOINT_ARMATURE`] of reflected rotor inertia.
 //!   Implicit motors are unconditionally stable, so the servos can be stiff at 1 ms.
+//!   Stiffness under a knock, issue 19's figure for an industrial arm (a 15 N push of 30 ms at
+//!   the tool moves it less than 1 mm): the bundled UR5e, holding or moving, moves 0.59–0.92 mm
+//!   depending on the push's direction (test
+//!   `a_15_n_push_of_30_ms_moves_a_position_controlled_tool_less_than_a_millimetre`). Being
+//!   acceleration-based, the servos' torque stiffness scales with the links' inertia, so a
+//!   lighter arm gives more: the vendor Panda (`robots/vendor`) moves 2.3 mm under the same
+//!   push along y.
 //! - Commands are velocities. Each step the servo target advances by `q̇·dt`, and the target may
 //!   lead the joint by at most [`MAX_SERVO_LEAD`]: a blocked joint saturates at its effort limit
 //!   instead of winding up. Tool twists go through damped least squares

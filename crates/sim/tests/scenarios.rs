@@ -335,3 +335,50 @@ fn a_push_that_has_ended_leaves_no_torque_behind() {
         turned_rad * 1e3
     );
 }
+
+#[test]
+fn a_15_n_push_of_30_ms_moves_a_position_controlled_tool_less_than_a_millimetre() {
+    // Industrial arms hold position under a short knock (issue 19's figure: a 15 N push for
+    // 30 ms moves the tool less than 1 mm). Two arms on the same commanded path, holding and
+    // then moving at 5 cm/s; one is pushed along each world axis in turn, and the largest
+    // distance between the two tools is what the push moved it.
+    for (moving, axis) in [(false, 0), (false, 1), (false, 2), (true, 1)] {
+        let mut pushed = sim(&WorldSpec::ur5e_probe_over_table());
+        let mut twin = sim(&WorldSpec::ur5e_probe_over_table());
+        let velocity = if moving {
+            Vector3::new(0.05, 0.0, 0.0)
+        } else {
+            Vector3::zeros()
+        };
+        for s in [&mut pushed, &mut twin] {
+            s.command_tool_twist(velocity, Vector3::zeros());
+        }
+        let mut push = Vector3::zeros();
+        push[axis] = 15.0;
+        let mut worst_m = 0.0f64;
+        for step in 0..600 {
+            if (100..130).contains(&step) {
+                pushed.apply_tool_force(push);
+            }
+            pushed.step();
+            twin.step();
+            let apart = (pushed.tool_pose().translation.vector
+                - twin.tool_pose().translation.vector)
+                .norm();
+            worst_m = worst_m.max(apart);
+        }
+        println!(
+            "push along axis {axis}, moving {moving}: the tool moved {:.3} mm",
+            worst_m * 1e3
+        );
+        assert!(
+            worst_m > 1e-5,
+            "the push must act on the simulation at all (moved {worst_m} m)"
+        );
+        assert!(
+            worst_m < 1e-3,
+            "a 15 N, 30 ms push along axis {axis} (moving: {moving}) moved the tool {:.3} mm",
+            worst_m * 1e3
+        );
+    }
+}
