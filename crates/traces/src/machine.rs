@@ -13,7 +13,13 @@
 use crate::distance::{Distances, Remaining};
 use crate::lang::{Elem, Label, Language, Outcome};
 use std::collections::{HashMap, HashSet};
-use std::sync::{Arc, OnceLock};
+use std::sync::Arc;
+
+mod branches;
+mod checker;
+
+use branches::{BranchInfo, SINGLE};
+pub use checker::{CHECKER_ARENA_LIMIT, Checker, Membership, check};
 /// The arena's keys are small integers and frames, hashed millions of times by an
 /// enumeration; SipHash's protection against adversarial keys buys nothing here, and a
 /// fixed hash keeps runs reproducible (lookups only: no iteration order reaches a result).
@@ -102,39 +108,6 @@ enum Frame {
 struct Node {
     frame: Frame,
     tail: Conf,
-}
-
-/// A branch set of one configuration is that configuration with this bit set, not
-/// interned: in ordinary programs a branch is in one state at a time, and interning each
-/// state as a set would cost an allocation and a hash entry whenever a branch moves.
-const SINGLE: BranchSet = 1 << 31;
-
-/// What a parallel string needs to know of a branch set without looking at every member
-/// again.
-#[derive(Debug, Clone, Copy)]
-struct BranchFlags {
-    /// Some member has succeeded (`EMPTY`).
-    succeeded: bool,
-    /// Some member has failed (`FAILED`).
-    failed: bool,
-    /// Some member is running.
-    running: bool,
-    /// Some member can take an event.
-    live: bool,
-    /// The fewest events its members need (when the machine tracks distances).
-    remaining: Remaining,
-}
-
-/// One interned branch set of several configurations.
-#[derive(Debug)]
-struct BranchInfo {
-    /// Shared with the key of `Machine::set_index`: one allocation.
-    confs: Arc<[Conf]>,
-    flags: BranchFlags,
-    /// The events its members can take next: the members of packed parallel strings are
-    /// shared, and collecting their events anew for every configuration would unfold the
-    /// sharing. Filled when first asked for: a checker asks only where a trace fails.
-    expected: OnceLock<Box<[Label]>>,
 }
 
 /// The interning arena of configurations for one language.
@@ -299,83 +272,6 @@ impl<'l> Machine<'l> {
         c
     }
 
-    /// Intern a branch set (sorted, without duplicates, not empty).
-    fn branch_set(&mut self, confs: &[Conf]) -> BranchSet {
-        if let [c] = confs {
-            return *c | SINGLE;
-        }
-        if let Some(b) = self.set_index.get(confs) {
-            return *b;
-        }
-        let b = self.sets.len() as BranchSet;
-        assert!(b < SINGLE, "more branch sets than can be named");
-        let shared: Arc<[Conf]> = confs.into();
-        let flags = confs
-            .iter()
-            .map(|c| self.conf_flags(*c))
-            .reduce(|a, b| BranchFlags {
-                succeeded: a.succeeded || b.succeeded,
-                failed: a.failed || b.failed,
-                running: a.running || b.running,
-                live: a.live || b.live,
-                remaining: a.remaining.or(b.remaining),
-            })
-            .expect("a branch set is not empty");
-        let info = BranchInfo {
-            expected: OnceLock::new(),
-            confs: shared.clone(),
-            flags,
-        };
-        self.sets.push(info);
-        self.set_index.insert(shared, b);
-        b
-    }
-
-    /// The flags of the branch set that is `c` alone.
-    fn conf_flags(&self, c: Conf) -> BranchFlags {
-        BranchFlags {
-            succeeded: c == EMPTY,
-            failed: c == FAILED,
-            running: self.runs[c as usize],
-            live: c != EMPTY && c != FAILED,
-            remaining: match self.distances {
-                Some(_) => self.remaining[c as usize],
-                None => Remaining::DONE,
-            },
-        }
-    }
-
-    fn flags(&self, b: BranchSet) -> BranchFlags {
-        if b & SINGLE != 0 {
-            self.conf_flags(b & !SINGLE)
-        } else {
-            self.sets[b as usize].flags
-        }
-    }
-
-    fn member_count(&self, b: BranchSet) -> usize {
-        if b & SINGLE != 0 {
-            1
-        } else {
-            self.sets[b as usize].confs.len()
-        }
-    }
-
-    /// Member `k` of branch set `b`.
-    fn member(&self, b: BranchSet, k: usize) -> Conf {
-        if b & SINGLE != 0 {
-            b & !SINGLE
-        } else {
-            self.sets[b as usize].confs[k]
-        }
-    }
-
-    fn members(&self, b: BranchSet) -> Vec<Conf> {
-        (0..self.member_count(b))
-            .map(|k| self.member(b, k))
-            .collect()
-    }
-
     fn node(&self, c: Conf) -> Option<&Node> {
         self.nodes[c as usize].as_ref()
     }
@@ -481,63 +377,6 @@ impl<'l> Machine<'l> {
                 }
             }
             _ => out.push(c),
-        }
-    }
-
-    /// The configurations of a parallel string of `branches` just started, continuing
-    /// with `tail` (before closing them: one may be `tail` itself, when every branch is
-    /// empty).
-    fn start_par(&mut self, branches: &[u32], tail: Conf, results: &mut Vec<Conf>) {
-        let mut sets = Vec::with_capacity(branches.len());
-        let mut set = self.spare();
-        for b in branches.iter() {
-            let start = self.push_alt(*b, EMPTY);
-            set.clear();
-            self.close(start, &mut set);
-            if !self.charge(set.len() as u64) {
-                self.give_back(set);
-                return;
-            }
-            sets.push(self.branch_set(&set));
-        }
-        self.give_back(set);
-        self.finish_par(sets, tail, results);
-    }
-
-    /// The head-normal configurations of the parallel string `branches` alone (nothing
-    /// after it): what the product of [`crate::verify`] explores to summarize one.
-    pub fn parallel_initial(&mut self, branches: &[u32]) -> Vec<Conf> {
-        let mut started = Vec::new();
-        self.start_par(branches, EMPTY, &mut started);
-        let mut out = Vec::new();
-        for c in started {
-            self.close(c, &mut out);
-        }
-        out.sort_unstable();
-        out.dedup();
-        out
-    }
-
-    /// The configurations of a parallel string whose branches may be in these sets,
-    /// continuing with `tail`: `tail` when every branch may have succeeded, `FAILED` when
-    /// every branch may have ended and one may have failed, and the parallel string itself
-    /// for the combinations where some branch still has to move.
-    fn finish_par(&mut self, mut branches: Vec<BranchSet>, tail: Conf, out: &mut Vec<Conf>) {
-        let info = |b: &BranchSet| self.flags(*b);
-        if branches.iter().all(|b| info(b).succeeded) {
-            out.push(tail);
-        } else if branches.iter().all(|b| info(b).succeeded || info(b).failed)
-            && branches.iter().any(|b| info(b).failed)
-        {
-            out.push(FAILED);
-        }
-        if branches.iter().any(|b| info(b).live) {
-            // A branch that can only have succeeded changes nothing: every combination
-            // has it ended.
-            branches.retain(|b| info(b).live || info(b).failed);
-            branches.sort_unstable();
-            let c = self.cons(Frame::Par(branches.into_boxed_slice()), tail);
-            out.push(c);
         }
     }
 
@@ -734,20 +573,6 @@ impl<'l> Machine<'l> {
         }
     }
 
-    /// The events the members of branch set `b`, of several configurations, can take
-    /// next, collected once.
-    fn branch_expected(&self, b: BranchSet) -> &[Label] {
-        let info = &self.sets[b as usize];
-        info.expected.get_or_init(|| {
-            let mut out = Vec::new();
-            for m in info.confs.iter() {
-                self.expected(*m, &mut out);
-            }
-            out.sort_unstable();
-            out.into_boxed_slice()
-        })
-    }
-
     /// The events `c` can take next.
     pub fn expected(&self, c: Conf, out: &mut Vec<Label>) {
         let Some(node) = self.node(c) else {
@@ -796,224 +621,5 @@ impl<'l> Machine<'l> {
 fn push_unique<T: PartialEq>(v: &mut Vec<T>, x: T) {
     if !v.contains(&x) {
         v.push(x);
-    }
-}
-
-/// Where a membership check stopped.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Membership {
-    /// The trace is a member, with every outcome it can have (usually one).
-    Member(Vec<Outcome>),
-    NotMember {
-        /// Events matched before the trace left the language.
-        matched: usize,
-        /// Events that would have kept it a member at that point.
-        expected: Vec<Label>,
-        /// The event that broke it; `None` when the trace ended too early.
-        got: Option<usize>,
-    },
-}
-
-impl<'l> Machine<'l> {
-    /// A fresh arena holding only the configurations reachable from `roots` (and the
-    /// roots' new ids, in order). Iterative: a configuration of a deep recursion is a
-    /// chain as long as the trace, which a recursive copy would overflow the stack on.
-    fn compacted(&self, roots: &[Conf]) -> (Machine<'l>, Vec<Conf>) {
-        let mut fresh = Machine::with_budget(self.lang, self.budget);
-        fresh.work = self.work;
-        fresh.remember_steps = self.remember_steps;
-        let mut map: HashMap<Conf, Conf> = HashMap::from([(EMPTY, EMPTY), (FAILED, FAILED)]);
-        for &root in roots {
-            let mut stack = vec![root];
-            while let Some(&c) = stack.last() {
-                if map.contains_key(&c) {
-                    stack.pop();
-                    continue;
-                }
-                let Some(node) = self.node(c) else {
-                    map.insert(c, c);
-                    stack.pop();
-                    continue;
-                };
-                // Children first: the tail, and the branches of a parallel string.
-                let mut missing = Vec::new();
-                if !map.contains_key(&node.tail) {
-                    missing.push(node.tail);
-                }
-                if let Frame::Par(bs) = &node.frame {
-                    for b in bs.iter() {
-                        let members = self.members(*b).into_iter();
-                        missing.extend(members.filter(|m| !map.contains_key(m)));
-                    }
-                }
-                if !missing.is_empty() {
-                    stack.extend(missing);
-                    continue;
-                }
-                let frame = match &node.frame {
-                    Frame::Par(bs) => {
-                        let mut sets: Vec<BranchSet> = bs
-                            .iter()
-                            .map(|b| {
-                                let mut members: Vec<Conf> =
-                                    self.members(*b).iter().map(|m| map[m]).collect();
-                                members.sort_unstable();
-                                fresh.branch_set(&members)
-                            })
-                            .collect();
-                        sets.sort_unstable();
-                        Frame::Par(sets.into_boxed_slice())
-                    }
-                    f => f.clone(),
-                };
-                let new = fresh.cons(frame, map[&node.tail]);
-                map.insert(c, new);
-                stack.pop();
-            }
-        }
-        let roots = roots.iter().map(|r| map[r]).collect();
-        (fresh, roots)
-    }
-}
-
-/// The arena of a [`Checker`] is rebuilt with only its live configurations when it grows
-/// past this many, or past twice what was live at the last rebuild, whichever is more:
-/// checking a long trace (an executor running for hours) then needs memory for what the
-/// trace can still become, not for everything it ever was.
-pub const CHECKER_ARENA_LIMIT: usize = 1 << 16;
-
-/// Incremental membership: feed events one at a time, as an executor does.
-#[derive(Debug)]
-pub struct Checker<'l> {
-    machine: Machine<'l>,
-    current: Vec<Conf>,
-    matched: usize,
-    compact_at: usize,
-    compactions: usize,
-}
-
-impl<'l> Checker<'l> {
-    pub fn new(lang: &'l Language) -> Checker<'l> {
-        Checker::with_budget(lang, u64::MAX)
-    }
-
-    /// A checker that gives up after `budget` units of work (see [`Machine::with_budget`]):
-    /// once [`exhausted`](Checker::exhausted), `feed` refuses every event and its answers
-    /// say nothing about membership. For exploring arbitrary programs (fuzzing); an
-    /// executor's checker has no budget.
-    pub fn with_budget(lang: &'l Language, budget: u64) -> Checker<'l> {
-        let mut machine = Machine::with_budget(lang, budget);
-        machine.remember_steps = false;
-        let current = machine.initial();
-        Checker {
-            machine,
-            current,
-            matched: 0,
-            compact_at: CHECKER_ARENA_LIMIT,
-            compactions: 0,
-        }
-    }
-
-    /// Configurations interned now (what the checker's memory grows with).
-    pub fn arena_size(&self) -> usize {
-        self.machine.size()
-    }
-
-    /// How many times the arena was rebuilt.
-    pub fn compactions(&self) -> usize {
-        self.compactions
-    }
-
-    fn compact_if_large(&mut self) {
-        if self.machine.size() <= self.compact_at {
-            return;
-        }
-        let (machine, current) = self.machine.compacted(&self.current);
-        self.machine = machine;
-        self.current = current;
-        self.current.sort_unstable();
-        self.compact_at = CHECKER_ARENA_LIMIT.max(2 * self.machine.size());
-        self.compactions += 1;
-    }
-
-    /// Whether the work budget is spent (never, for [`Checker::new`]).
-    pub fn exhausted(&self) -> bool {
-        self.machine.exhausted()
-    }
-
-    /// Take one event; `false` (and no change) when it is not allowed here, or when the
-    /// budget is spent.
-    pub fn feed(&mut self, e: Label) -> bool {
-        if self.machine.exhausted() {
-            return false;
-        }
-        let mut next = Vec::new();
-        for c in self.current.clone() {
-            self.machine.step(c, e, &mut next);
-        }
-        if next.is_empty() || self.machine.exhausted() {
-            return false;
-        }
-        next.sort_unstable();
-        next.dedup();
-        self.current = next;
-        self.matched += 1;
-        self.compact_if_large();
-        true
-    }
-
-    pub fn matched(&self) -> usize {
-        self.matched
-    }
-
-    /// The outcomes the trace fed so far would have if it ended now.
-    pub fn outcomes(&self) -> Vec<Outcome> {
-        let mut o: Vec<Outcome> = self
-            .current
-            .iter()
-            .filter_map(|c| self.machine.accepts(*c))
-            .collect();
-        o.sort();
-        o.dedup();
-        o
-    }
-
-    /// The events allowed next.
-    pub fn expected(&self) -> Vec<Label> {
-        let mut out = Vec::new();
-        for c in &self.current {
-            self.machine.expected(*c, &mut out);
-        }
-        out.sort();
-        out
-    }
-}
-
-/// Decide whether `trace` is in the predicted language. `None` in the trace
-/// stands for an event the program does not know.
-pub fn check(lang: &Language, trace: &[Option<Label>]) -> Membership {
-    let mut checker = Checker::new(lang);
-    for (i, e) in trace.iter().enumerate() {
-        let ok = match e {
-            Some(l) => checker.feed(*l),
-            None => false,
-        };
-        if !ok {
-            return Membership::NotMember {
-                matched: i,
-                expected: checker.expected(),
-                got: Some(i),
-            };
-        }
-    }
-    let outcomes = checker.outcomes();
-    if outcomes.is_empty() {
-        Membership::NotMember {
-            matched: trace.len(),
-            expected: checker.expected(),
-            got: None,
-        }
-    } else {
-        Membership::Member(outcomes)
     }
 }
