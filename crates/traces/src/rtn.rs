@@ -1,7 +1,8 @@
 //! A program as a Recursive Transition Network (the paper's Section 4 names RTNs as
 //! the natural picture of task hierarchies): one network per nonterminal and per
 //! composite task, plain data for writers to draw (`rtn::dot`, `rtn::mermaid`) and
-//! for a recording to show with the active node highlighted.
+//! for a recording to show with the active node highlighted (`rtn::layout` places the
+//! nodes for it).
 //!
 //! Each network has an entry state and an exit state (its return); every
 //! alternative of a nonterminal is a path from the entry to the exit, one piece per
@@ -28,6 +29,7 @@
 //! so they are deterministic and stay the same when unrelated productions change.
 
 pub mod dot;
+pub mod layout;
 pub mod mermaid;
 
 use crate::lang::Label;

@@ -220,79 +220,25 @@ fn header(scenario: &Scenario, sim: &Sim) -> rec::RunHeader {
     }
 }
 
-/// Horizontal distance between the steps of a network, in the graph view's units.
-const GRAPH_STEP_X: f32 = 120.0;
-/// Vertical distance between nodes at the same step, and between networks.
-const GRAPH_STEP_Y: f32 = 70.0;
-
-/// The program's Recursive Transition Network as the recording draws it: one row per
-/// network (the main one first), each read left to right from its entry, nodes at the
-/// same distance from the entry stacked (a servo's failure under what follows its
-/// goal). Deterministic: a function of the program alone.
+/// The program's Recursive Transition Network as the recording draws it, laid out by
+/// [`taskgram_traces::rtn::layout`].
 fn program_graph(scenario: &Scenario) -> rec::ProgramGraph {
-    use std::collections::VecDeque;
-    use taskgram_traces::rtn::{EdgeKind, NodeIx, NodeKind, Rtn};
+    use taskgram_traces::rtn::{NodeIx, NodeKind, Rtn, layout};
     let rtn = Rtn::new(&scenario.program, &scenario.analysis);
-    let mut position = vec![[0.0f32; 2]; rtn.nodes.len()];
-    let mut top = 0.0f32;
-    for (n, network) in rtn.networks.iter().enumerate() {
-        // Steps from the entry, along the network's own edges (breadth first, so a
-        // loop back cannot push a node further).
-        let mut step: Vec<Option<usize>> = vec![None; rtn.nodes.len()];
-        step[network.entry.0] = Some(0);
-        let mut queue = VecDeque::from([network.entry]);
-        while let Some(ix) = queue.pop_front() {
-            let next = step[ix.0].unwrap_or(0) + 1;
-            for e in rtn.out_edges(ix) {
-                if e.kind == EdgeKind::Flow
-                    && rtn.node(e.to).network.0 == n
-                    && step[e.to.0].is_none()
-                {
-                    step[e.to.0] = Some(next);
-                    queue.push_back(e.to);
-                }
-            }
-        }
-        let mut stacked: Vec<usize> = Vec::new();
-        let mut deepest = 0;
-        for (NodeIx(i), _) in rtn.nodes_of(taskgram_traces::rtn::NetworkIx(n)) {
-            let s = step[i].unwrap_or(0);
-            if stacked.len() <= s {
-                stacked.resize(s + 1, 0);
-            }
-            position[i] = [
-                s as f32 * GRAPH_STEP_X,
-                top + stacked[s] as f32 * GRAPH_STEP_Y,
-            ];
-            stacked[s] += 1;
-            deepest = deepest.max(stacked[s]);
-        }
-        top += (deepest as f32 + 0.5) * GRAPH_STEP_Y;
-    }
+    let position = layout::positions(&rtn);
     let task_name = |t: taskgram_language::TaskId| scenario.program.task(t).name.clone();
     let nodes = rtn
         .nodes
         .iter()
         .enumerate()
         .map(|(i, node)| {
-            let label = match node.kind {
-                NodeKind::Entry => rtn.network(node.network).title(),
-                NodeKind::Exit if node.label.is_empty() => "return".to_string(),
-                // Named by the event that leads there: `¬I_P`, `¬G_T`.
-                NodeKind::Failure { .. } => rtn
-                    .edges
-                    .iter()
-                    .find(|e| e.to.0 == i && !e.label.is_empty())
-                    .map_or_else(|| node.label.clone(), |e| e.label.clone()),
-                _ => node.label.clone(),
-            };
             let task = match node.kind {
                 NodeKind::Servo { task } | NodeKind::CallTask { task } => Some(task_name(task)),
                 _ => None,
             };
             rec::ProgramNode {
                 id: node.id.clone(),
-                label,
+                label: layout::caption(&rtn, NodeIx(i)),
                 task,
                 position: position[i],
             }
