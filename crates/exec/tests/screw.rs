@@ -8,7 +8,7 @@
 
 mod common;
 
-use taskgram_exec::{RunReport, Scenario, run};
+use taskgram_exec::RunReport;
 use taskgram_record::TickSample;
 
 const FAMILY: &str = "screw";
@@ -40,22 +40,15 @@ fn yaw_of(q: [f64; 4]) -> f64 {
 }
 
 fn run_tracked(name: &str) -> (RunReport, NutTrack) {
-    let sc = Scenario::load(&common::scenario_path(FAMILY, name)).expect("scenario loads");
-    let mut track = NutTrack::default();
-    let mut on_tick = common::OnTick::new(|bodies: &[String], sample: &TickSample| {
-        let nut = bodies.iter().position(|b| b == "nut");
-        if let Some(p) = nut.and_then(|i| sample.body_poses.get(i)?.as_ref()) {
-            track.samples.push((
-                sample.tick,
-                yaw_of(p.rotation_xyzw),
-                sample.torque_world_nm[2],
-            ));
-        }
+    let (_, report, samples) = common::track(FAMILY, name, |bodies, sample: &TickSample| {
+        let nut = common::body_pose(bodies, sample, "nut")?;
+        Some((
+            sample.tick,
+            yaw_of(nut.rotation_xyzw),
+            sample.torque_world_nm[2],
+        ))
     });
-    let report = run(&sc, &mut on_tick, &Default::default()).expect("the simulation runs");
-    drop(on_tick);
-    common::assert_member_and_expected(name, &report);
-    (report, track)
+    (report, NutTrack { samples })
 }
 
 /// The largest turn of the nut from where it started, either way, rad.

@@ -8,7 +8,7 @@
 
 mod common;
 
-use taskgram_exec::{RunReport, Scenario, run};
+use taskgram_exec::RunReport;
 use taskgram_record::TickSample;
 
 const FAMILY: &str = "tilted-peg";
@@ -51,15 +51,10 @@ fn tilt(s: &TickSample) -> f64 {
 }
 
 fn run_tracked(name: &str) -> (RunReport, ToolTrack) {
-    let sc = Scenario::load(&common::scenario_path(FAMILY, name)).expect("scenario loads");
-    let mut track = ToolTrack::default();
-    let mut on_tick = common::OnTick::new(|_: &[String], s: &TickSample| {
-        track.ticks.push((s.tick, tilt(s), s.tool_pose.translation));
+    let (_, report, ticks) = common::track(FAMILY, name, |_, s: &TickSample| {
+        Some((s.tick, tilt(s), s.tool_pose.translation))
     });
-    let report = run(&sc, &mut on_tick, &Default::default()).expect("the simulation runs");
-    drop(on_tick);
-    common::assert_member_and_expected(name, &report);
-    (report, track)
+    (report, ToolTrack { ticks })
 }
 
 fn at(track: &ToolTrack, tick: u64) -> (f64, [f64; 3]) {

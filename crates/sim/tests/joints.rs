@@ -172,14 +172,23 @@ fn a_joint_on_a_fixed_object_or_out_of_bounds_is_refused_at_its_place() {
     );
     let message = |path: &str| &problems.iter().find(|(p, _)| p == path).unwrap().1;
     assert!(message("objects.0.joint").contains("movable = true"));
-    assert!(
-        message("objects.0.joint.revolute.friction_nm")
-            .starts_with("`friction_nm` must be from 0 to 100 N·m, not -1"),
-        "{}",
-        message("objects.0.joint.revolute.friction_nm")
+    // The messages state the spec's own bounds (from 0 to 100 N·m; from -π to π rad).
+    let friction = format!(
+        "`friction_nm` must be {}, not -1",
+        JointSpec::FRICTION_NM.describe("N·m")
     );
     assert!(
+        message("objects.0.joint.revolute.friction_nm").starts_with(&friction),
+        "{} (expected it to start with {friction})",
+        message("objects.0.joint.revolute.friction_nm")
+    );
+    let limit = format!(
+        "`limits_rad` must be {}, not 4",
+        JointSpec::LIMIT_RAD.describe("rad")
+    );
+    assert!(
+        message("objects.1.joint.revolute.limits_rad.1").starts_with(&limit),
+        "{} (expected it to start with {limit})",
         message("objects.1.joint.revolute.limits_rad.1")
-            .starts_with("`limits_rad` must be from -π to π rad, not 4")
     );
 }

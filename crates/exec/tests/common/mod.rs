@@ -103,6 +103,35 @@ pub fn assert_family_covers_program(
     reports
 }
 
+/// Runs one scenario of `family`, keeping what `sample` takes from each tick (given the run's
+/// body names, the order of `TickSample::body_poses`; `None`: nothing this tick), and checks
+/// that the realized trace is a member and equals the expectation.
+pub fn track<T>(
+    family: &str,
+    name: &str,
+    mut sample: impl FnMut(&[String], &taskgram_record::TickSample) -> Option<T>,
+) -> (Scenario, RunReport, Vec<T>) {
+    let sc = Scenario::load(&scenario_path(family, name)).expect("scenario loads");
+    let mut samples = Vec::new();
+    let mut on_tick = OnTick::new(|bodies: &[String], s: &taskgram_record::TickSample| {
+        samples.extend(sample(bodies, s));
+    });
+    let report = run(&sc, &mut on_tick, &Default::default()).expect("the simulation runs");
+    drop(on_tick);
+    assert_member_and_expected(name, &report);
+    (sc, report, samples)
+}
+
+/// The pose of body `name` in this tick's sample, if it is in the world.
+pub fn body_pose<'s>(
+    bodies: &[String],
+    sample: &'s taskgram_record::TickSample,
+    name: &str,
+) -> Option<&'s taskgram_record::Pose> {
+    let i = bodies.iter().position(|b| b == name)?;
+    sample.body_poses.get(i)?.as_ref()
+}
+
 /// A recorder that hands every tick sample to a closure, with the names of the run's bodies
 /// (the order of `TickSample::body_poses`): what the recording sinks receive, for tests to
 /// assert on.
