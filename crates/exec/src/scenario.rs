@@ -191,6 +191,18 @@ pub enum LoadError {
 }
 
 impl LoadError {
+    /// `Ok` when nothing was found, else the errors found in `source`.
+    fn unless_empty(source: &Source, diagnostics: Vec<Diagnostic>) -> Result<(), LoadError> {
+        if diagnostics.is_empty() {
+            Ok(())
+        } else {
+            Err(LoadError::Diagnostics {
+                file: source.clone(),
+                diagnostics,
+            })
+        }
+    }
+
     fn at(source: &Source, span: Span, code: &'static str, msg: String) -> LoadError {
         LoadError::Diagnostics {
             file: source.clone(),
@@ -237,6 +249,7 @@ fn parse(path: &Path, text: &str) -> Result<(ScenarioFile, Source), LoadError> {
             .unwrap_or_default();
         LoadError::at(&source, span, "E0400", e.message().trim().to_string())
     })?;
+    load_fixtures(&mut file, path, &source)?;
     validate(&file, &source)?;
     load_meshes(&mut file, path, &source)?;
     Ok((file, source))
@@ -267,14 +280,28 @@ fn load_meshes(file: &mut ScenarioFile, path: &Path, source: &Source) -> Result<
             );
         }
     }
-    if diagnostics.is_empty() {
-        Ok(())
-    } else {
-        Err(LoadError::Diagnostics {
-            file: source.clone(),
-            diagnostics,
-        })
+    LoadError::unless_empty(source, diagnostics)
+}
+
+/// Reads the URDF of every fixture, and its meshes, once, relative to the scenario's
+/// directory: the objects it describes join the cell before the program is compiled. A URDF
+/// that cannot be read, or describes no fixture, is an error at the entry's `urdf`; an entry
+/// whose own numbers are out of range is left to [`validate`].
+fn load_fixtures(file: &mut ScenarioFile, path: &Path, source: &Source) -> Result<(), LoadError> {
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let mut diagnostics = Vec::new();
+    for (i, f) in file.world.fixtures.iter_mut().enumerate() {
+        if !f.check().is_empty() {
+            continue;
+        }
+        if let Err(e) = f.load(dir) {
+            let span = span_of(&source.text, &["world", "fixtures", &i.to_string(), "urdf"])
+                .unwrap_or_default();
+            let message = format!("cannot load the fixture: {e}");
+            diagnostics.push(Diagnostic::error("E0424", span, message));
+        }
     }
+    LoadError::unless_empty(source, diagnostics)
 }
 
 /// The cell a scenario's program runs in: the world's objects, those its faults add, and
@@ -437,9 +464,24 @@ impl Scenario {
     }
 
     fn sim_error(&self, e: &SimError) -> LoadError {
+        let world = &self.file.world;
+        // Where an object comes from: its `[[world.objects]]` entry, or the fixture whose
+        // URDF has its link.
+        let place = |name: &str| -> Vec<String> {
+            if let Some(i) = world.objects.iter().position(|o| o.name == name) {
+                return vec!["world".into(), "objects".into(), i.to_string()];
+            }
+            match world
+                .fixtures
+                .iter()
+                .position(|f| f.objects().iter().any(|o| o.name == name))
+            {
+                Some(i) => vec!["world".into(), "fixtures".into(), i.to_string()],
+                None => vec!["world".into(), "objects".into()],
+            }
+        };
         let objects = |name: &str| {
-            self.file
-                .world
+            world
                 .objects
                 .iter()
                 .position(|o| o.name == name)
@@ -479,25 +521,21 @@ impl Scenario {
                 other_is_object,
                 ..
             } => {
-                let mut p = vec!["world".into()];
-                match objects(other).filter(|_| *other_is_object) {
-                    Some(i) => p.extend(["objects".into(), i]),
-                    None => p.extend(["robot".into(), "initial_joints".into()]),
-                }
+                let p = if *other_is_object {
+                    place(other)
+                } else {
+                    vec!["world".into(), "robot".into(), "initial_joints".into()]
+                };
                 (p, "E0422", e.to_string())
             }
             SimError::ObjectMesh { object, .. } => {
-                let mut p = vec!["world".into(), "objects".into()];
-                if let Some(i) = objects(object) {
-                    p.extend([i, "shape".into(), "mesh".into(), "file".into()]);
+                let mut p = place(object);
+                if p[1] == "objects" {
+                    p.extend(["shape".into(), "mesh".into(), "file".into()]);
                 }
                 (p, "E0423", e.to_string())
             }
-            SimError::DuplicateObject { object } => {
-                let mut p = vec!["world".into(), "objects".into()];
-                p.extend(objects(object));
-                (p, "E0411", e.to_string())
-            }
+            SimError::DuplicateObject { object } => (place(object), "E0411", e.to_string()),
             SimError::InvalidSpec {
                 field,
                 message: detail,
@@ -581,6 +619,29 @@ fn validate(file: &ScenarioFile, source: &Source) -> Result<(), LoadError> {
                 "E0411",
                 format!("object `{}` is defined more than once", o.name),
             );
+        }
+    }
+    for (i, f) in w.fixtures.iter().enumerate() {
+        for o in f.objects() {
+            if !names.insert(&o.name) {
+                let key = if f.name.is_some() { "name" } else { "urdf" };
+                push(
+                    &["world", "fixtures", &i.to_string(), key],
+                    "E0411",
+                    format!(
+                        "object `{}` is defined more than once: fixture {} `{}` has a link of \
+                         that name{}",
+                        o.name,
+                        i + 1,
+                        f.urdf.display(),
+                        if f.name.is_some() {
+                            ""
+                        } else {
+                            " (give the fixture a `name`: its objects are then `NAME_link`)"
+                        }
+                    ),
+                );
+            }
         }
     }
     let mut known: BTreeSet<String> = names.iter().map(|s| s.to_string()).collect();

@@ -1,6 +1,6 @@
-//! The bad mesh objects of the corpus (`tests/data/bad/scenario/object_mesh_*.toml`) are
-//! refused by the scenario loader with the code, place and message their `# expect:` line
-//! says, as `taskgram run` reports them (`crates/taskgram/tests/bad_inputs.rs` runs the whole
+//! The bad mesh objects and fixtures of the corpus (`tests/data/bad/scenario/object_mesh_*.toml`,
+//! `fixture_*.toml`) are refused by the scenario loader with the code, place and message their
+//! `# expect:` line says, as `taskgram run` reports them (`crates/taskgram/tests/bad_inputs.rs` runs the whole
 //! corpus through the binary; this checks the loader without building it).
 
 use std::path::{Path, PathBuf};
@@ -13,9 +13,9 @@ fn corpus() -> Vec<PathBuf> {
         .expect("the corpus")
         .map(|e| e.expect("entry").path())
         .filter(|p| {
-            p.file_name()
-                .and_then(|n| n.to_str())
-                .is_some_and(|n| n.starts_with("object_mesh_") && n.ends_with(".toml"))
+            p.file_name().and_then(|n| n.to_str()).is_some_and(|n| {
+                (n.starts_with("object_mesh_") || n.starts_with("fixture_")) && n.ends_with(".toml")
+            })
         })
         .collect();
     files.sort();
@@ -39,9 +39,9 @@ fn matches(line: &str, pattern: &str) -> bool {
 }
 
 #[test]
-fn each_bad_mesh_object_is_refused_at_its_place_with_its_message() {
+fn each_bad_mesh_object_and_fixture_is_refused_at_its_place_with_its_message() {
     let files = corpus();
-    assert!(files.len() >= 4, "{files:?}");
+    assert!(files.len() >= 10, "{files:?}");
     for f in files {
         let text = std::fs::read_to_string(&f).expect("read");
         let expect = text

@@ -5,7 +5,8 @@
 //! predicted language and equals its expectation; together they cover every
 //! outcome point of the program except those listed in `NOT_REALIZED` (see the
 //! family's README). The nominal insertion reaches the bottom of a hole 1 mm
-//! wider than the peg, and so does the one of a block read from CAD (`cad.toml`).
+//! wider than the peg, and so does the one of a block read from CAD (`cad.toml`); the box-built
+//! hole read from a URDF fixture (`fixture-urdf.toml`) runs as the boxes written out do.
 
 mod common;
 
@@ -18,6 +19,7 @@ const FAMILY: &str = "peg-in-hole";
 const SCENARIOS: &[&str] = &[
     "nominal",
     "cad",
+    "fixture-urdf",
     "offset",
     "detach",
     "jam",
@@ -162,6 +164,34 @@ fn the_cad_hole_takes_the_peg_to_the_bottom_as_the_box_built_one_does() {
         "tip at G_insert: cad {tip:.5}, boxes {:.5}",
         boxes_end[2] - 0.04
     );
+}
+
+#[test]
+fn the_hole_read_from_a_urdf_fixture_runs_as_the_same_boxes_written_as_objects() {
+    let (boxes_sc, boxes, boxes_track) = run_tracked("nominal");
+    let (sc, urdf, urdf_track) = run_tracked("fixture-urdf");
+    // The fixture's thirteen links are thirteen objects named after them, where the boxes are.
+    let objects = sc.file.world.fixtures[0].objects();
+    assert_eq!(objects.len(), 13);
+    for o in objects {
+        let (size, position) = box_size(&boxes_sc, &o.name);
+        let ShapeSpec::Box { size: s } = o.shape else {
+            panic!("{} is not a box", o.name)
+        };
+        assert_eq!(s, size, "{}", o.name);
+        for (a, b) in o.position.iter().zip(position) {
+            assert!((a - b).abs() < 1e-12, "{o:?}");
+        }
+        assert_eq!(o.friction, Some(0.1));
+    }
+    // The same run: every event at the same tick, the peg where it was.
+    let ticks = |r: &taskgram_exec::RunReport| -> Vec<(String, u64)> {
+        r.events.iter().map(|e| (e.label.clone(), e.tick)).collect()
+    };
+    assert_eq!(ticks(&urdf), ticks(&boxes));
+    let end = common::tick_of(&urdf, "G_insert");
+    let (a, b) = (peg_at(&urdf_track, end), peg_at(&boxes_track, end));
+    assert!((a[2] - b[2]).abs() < 1e-4, "urdf {a:?}, boxes {b:?}");
 }
 
 #[test]

@@ -103,6 +103,7 @@ pub mod bounds;
 mod control;
 mod convert;
 mod error;
+mod fixture;
 mod geometry;
 mod guard;
 pub mod kinematics;
@@ -122,6 +123,7 @@ pub use control::{
     SERVO_FREQUENCY_HZ,
 };
 pub use error::SimError;
+pub use fixture::FixtureSpec;
 pub use geometry::{BodyGeometry, BodyKind, ShapeGeometry, ShapeKind};
 pub use mesh::{MeshCollision, MeshData, MeshSpec};
 pub use nalgebra;

@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use nalgebra::{Point3, Vector3};
-use rapier3d::geometry::SharedShape;
+use rapier3d::geometry::{MeshConverter, SharedShape};
 use rapier3d::math::Vector;
 use rapier3d::parry::mass_properties::MassProperties;
 use rapier3d::parry::query::PointQueryWithLocation;
@@ -60,7 +60,9 @@ fn unit_scale() -> [f64; 3] {
 pub enum MeshCollision {
     /// The triangles themselves: a hole stays a hole. Fixed objects only: rapier gives a
     /// triangle mesh no volume, so two moving ones pass through each other and a falling one
-    /// sinks into the table.
+    /// sinks into the table. A robot's links may be meshes (`collision = "mesh"`, which
+    /// objects accept too): their masses come from the URDF, not the mesh.
+    #[serde(alias = "mesh")]
     Trimesh,
     /// The convex hull: one convex piece, the fastest contacts; a hole is filled in.
     Hull,
@@ -76,6 +78,19 @@ impl MeshCollision {
             MeshCollision::Trimesh => "trimesh",
             MeshCollision::Hull => "hull",
             MeshCollision::Decomposition => "decomposition",
+        }
+    }
+}
+
+impl MeshCollision {
+    /// The converter `rapier3d-urdf` builds a robot link's mesh collider with: the same three
+    /// colliders as an object's ([`build_collider`]), the decomposition with the same
+    /// parameters (parry's defaults).
+    pub(crate) fn converter(self) -> MeshConverter {
+        match self {
+            MeshCollision::Trimesh => MeshConverter::TriMesh,
+            MeshCollision::Hull => MeshConverter::ConvexHull,
+            MeshCollision::Decomposition => MeshConverter::ConvexDecomposition,
         }
     }
 }

@@ -120,7 +120,7 @@ impl RobotModel {
         collider_names: &mut HashMap<ColliderHandle, String>,
     ) -> Result<RobotModel, SimError> {
         let rs = &spec.robot;
-        let resolved = urdf::load(&rs.urdf, base_dir, &rs.package_paths)?;
+        let resolved = urdf::load(&rs.urdf, base_dir, &rs.package_paths, rs.collision)?;
         let path = resolved.path.clone();
         let robot = &resolved.robot;
         for (name, role) in [(&rs.tool_link, "tool"), (&rs.sensor_link, "sensor")] {
@@ -147,7 +147,7 @@ impl RobotModel {
         let base_pose = iso_from_xyz_rpy(rs.base_position, rs.base_rpy);
         let options = UrdfLoaderOptions {
             make_roots_fixed: true,
-            mesh_converter: Some(urdf::MESH_CONVERTER),
+            mesh_converter: Some(rs.collision.converter()),
             shift: pose_from_na(&base_pose),
             collider_blueprint: ColliderBuilder::default()
                 .density(0.0)

@@ -108,6 +108,15 @@ impl Sim {
         for object in &spec.objects {
             sim.add_object(object)?;
         }
+        // A fixture the scenario loader has read keeps its objects; one built in code is read
+        // now.
+        for fixture in &spec.fixtures {
+            let mut fixture = fixture.clone();
+            fixture.load(base_dir)?;
+            for object in fixture.objects() {
+                sim.add_object(object)?;
+            }
+        }
         sim.refresh_queries();
         sim.check_start_overlaps()?;
         Ok(sim)

@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 
 use crate::bounds::Bounds;
+use crate::fixture::FixtureSpec;
 use crate::mesh::{MeshCollision, MeshSpec};
 
 /// The whole simulated world.
@@ -27,6 +28,9 @@ pub struct WorldSpec {
     /// Named static or movable bodies: the table, a wall, a peg, ...
     #[serde(default)]
     pub objects: Vec<ObjectSpec>,
+    /// Fixed fixtures read from URDF files, each link an object ([`FixtureSpec`]).
+    #[serde(default)]
+    pub fixtures: Vec<FixtureSpec>,
     /// The robot arm.
     pub robot: RobotSpec,
     /// The wrist force/torque sensor's imperfections. Default: ideal.
@@ -128,6 +132,13 @@ impl WorldSpec {
         }
         for (i, o) in self.objects.iter().enumerate() {
             p.nested(&["objects", &i.to_string()], |p| o.check_into(p));
+        }
+        for (i, f) in self.fixtures.iter().enumerate() {
+            let at = p.at(&["fixtures", &i.to_string()]);
+            p.found.extend(f.check().into_iter().map(|mut q| {
+                q.path.splice(0..0, at.iter().cloned());
+                q
+            }));
         }
         p.nested(&["robot"], |p| self.robot.check_into(p));
         // The filter's bounds follow the step; a step out of range is reported above.
@@ -374,6 +385,11 @@ pub struct RobotSpec {
     /// The URDF file; relative paths are resolved against the `base_dir` given to
     /// [`crate::Sim::new`] (the scenario file's directory).
     pub urdf: PathBuf,
+    /// The collider each `<mesh>` of a link's `<collision>` becomes: `hull` (the default),
+    /// `mesh` (the triangles as loaded) or `decomposition` (convex pieces), as for a mesh
+    /// object ([`MeshCollision`]); what each costs is in `docs/scenarios.md`.
+    #[serde(default = "default_robot_collision")]
+    pub collision: MeshCollision,
     /// Where the URDF's root link stands in the world. Default origin.
     #[serde(default)]
     pub base_position: [f64; 3],
@@ -392,6 +408,12 @@ pub struct RobotSpec {
     /// (what a `--package-path` option feeds). Relative ones are resolved against `base_dir`.
     #[serde(default)]
     pub package_paths: Vec<PathBuf>,
+}
+
+/// A convex hull per mesh: what the contact solver handles fastest, and vendors' collision
+/// meshes are (nearly) convex per link part.
+fn default_robot_collision() -> MeshCollision {
+    MeshCollision::Hull
 }
 
 /// Starting joint positions, either in [`crate::Sim::joint_names`] order or by name.
@@ -555,6 +577,7 @@ impl RobotSpec {
     pub fn ur5e_probe() -> RobotSpec {
         RobotSpec {
             urdf: bundled_robots_dir().join("ur5e_probe/ur5e_probe.urdf"),
+            collision: default_robot_collision(),
             base_position: [0.0; 3],
             base_rpy: [0.0; 3],
             initial_joints: InitialJoints::Ordered(UR5E_HOME_JOINTS.to_vec()),
@@ -600,6 +623,7 @@ impl WorldSpec {
             gravity: default_gravity(),
             solver_iterations: None,
             objects: Vec::new(),
+            fixtures: Vec::new(),
             robot,
             sensor: SensorSpec::default(),
         }

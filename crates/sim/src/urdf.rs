@@ -15,6 +15,7 @@ use rapier3d_urdf::urdf_rs::{self, Geometry, JointType, Robot};
 
 use crate::convert::iso_from_xyz_rpy;
 use crate::error::SimError;
+use crate::mesh::MeshCollision;
 
 /// A parsed URDF whose mesh filenames have been replaced by existing absolute paths.
 pub(crate) struct ResolvedUrdf {
@@ -22,8 +23,38 @@ pub(crate) struct ResolvedUrdf {
     pub robot: Robot,
 }
 
-/// Resolves `urdf` against `base_dir`, reads it, parses it and resolves every collision mesh.
+/// Resolves `urdf` against `base_dir`, reads it, parses it, resolves every collision mesh and
+/// checks that each becomes a `collision` collider (the robot's: [`crate::RobotSpec::collision`]).
 pub(crate) fn load(
+    urdf: &Path,
+    base_dir: &Path,
+    package_paths: &[PathBuf],
+    collision: MeshCollision,
+) -> Result<ResolvedUrdf, SimError> {
+    let resolved = parse(urdf, base_dir, package_paths)?;
+    let converter = collision.converter();
+    for link in &resolved.robot.links {
+        for c in &link.collision {
+            if let Geometry::Mesh { filename, scale } = &c.geometry {
+                let scale = scale.map_or([1.0; 3], |s| s.0);
+                check_mesh(
+                    &resolved.path,
+                    &link.name,
+                    Path::new(filename),
+                    scale,
+                    &converter,
+                )?;
+            }
+        }
+    }
+    Ok(resolved)
+}
+
+/// Resolves `urdf` against `base_dir`, reads it, refuses xacro, parses it, checks that its
+/// links are a tree and replaces every collision mesh's filename with the existing file it
+/// resolves to; the meshes are not read. What a robot ([`load`]) and a fixture
+/// ([`crate::FixtureSpec`]) share.
+pub(crate) fn parse(
     urdf: &Path,
     base_dir: &Path,
     package_paths: &[PathBuf],
@@ -55,10 +86,8 @@ pub(crate) fn load(
     let urdf_dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
     for link in &mut robot.links {
         for collision in &mut link.collision {
-            if let Geometry::Mesh { filename, scale } = &mut collision.geometry {
+            if let Geometry::Mesh { filename, .. } = &mut collision.geometry {
                 let mesh_path = resolve_mesh(&path, &link.name, filename, &urdf_dir, &search)?;
-                let scale = scale.map_or([1.0; 3], |s| s.0);
-                check_mesh(&path, &link.name, &mesh_path, scale)?;
                 *filename = mesh_path.to_string_lossy().into_owned();
             }
         }
@@ -259,16 +288,13 @@ fn resolve_mesh(
     }
 }
 
-/// The converter used for every mesh: a convex hull is what the contact solver handles well,
-/// and vendors' collision meshes are (nearly) convex per link part.
-pub(crate) const MESH_CONVERTER: MeshConverter = MeshConverter::ConvexHull;
-
 #[allow(clippy::cast_possible_truncation)]
 fn check_mesh(
     urdf_path: &Path,
     link_name: &str,
     mesh_path: &Path,
     scale: [f64; 3],
+    converter: &MeshConverter,
 ) -> Result<(), SimError> {
     let fail = |message: String| SimError::MeshLoad {
         path: urdf_path.to_path_buf(),
@@ -277,7 +303,7 @@ fn check_mesh(
         message,
     };
     let scale = Vector::new(scale[0] as f32, scale[1] as f32, scale[2] as f32);
-    let shapes = rapier3d_meshloader::load_from_path(mesh_path, &MESH_CONVERTER, scale)
+    let shapes = rapier3d_meshloader::load_from_path(mesh_path, converter, scale)
         .map_err(|e| fail(e.to_string()))?;
     if shapes.is_empty() {
         return Err(fail("the file holds no mesh".into()));

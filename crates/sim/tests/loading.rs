@@ -3,7 +3,9 @@
 use std::path::{Path, PathBuf};
 
 use taskgram_sim::nalgebra::Vector3;
-use taskgram_sim::{BodyKind, InitialJoints, RobotSpec, ShapeKind, Sim, SimError, WorldSpec};
+use taskgram_sim::{
+    BodyKind, InitialJoints, MeshCollision, RobotSpec, ShapeKind, Sim, SimError, WorldSpec,
+};
 
 /// A fresh directory under the system temp dir, unique per test.
 fn scratch(name: &str) -> PathBuf {
@@ -81,6 +83,7 @@ fn urdf_with_mesh(mesh_uri: &str) -> String {
 fn spec_for(urdf: &Path) -> WorldSpec {
     WorldSpec::with_robot(RobotSpec {
         urdf: urdf.to_path_buf(),
+        collision: MeshCollision::Hull,
         base_position: [0.0; 3],
         base_rpy: [0.0; 3],
         initial_joints: InitialJoints::default(),

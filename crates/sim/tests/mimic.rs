@@ -4,12 +4,13 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use taskgram_sim::{InitialJoints, RobotSpec, Sim, SimError, WorldSpec};
+use taskgram_sim::{InitialJoints, MeshCollision, RobotSpec, Sim, SimError, WorldSpec};
 
 fn panda(initial: &[(&str, f64)]) -> Sim {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/urdf/fk");
     let spec = WorldSpec::with_robot(RobotSpec {
         urdf: PathBuf::from("panda.urdf"),
+        collision: MeshCollision::Hull,
         base_position: [0.0; 3],
         base_rpy: [0.0; 3],
         initial_joints: InitialJoints::Named(
@@ -89,6 +90,7 @@ fn mimic_arm(dir: &Path, leader: &str, multiplier: f64, offset: f64) -> Result<S
     std::fs::write(dir.join("mimic.urdf"), text).expect("write");
     let mut spec = WorldSpec::with_robot(RobotSpec {
         urdf: PathBuf::from("mimic.urdf"),
+        collision: MeshCollision::Hull,
         base_position: [0.0; 3],
         base_rpy: [0.0; 3],
         initial_joints: InitialJoints::Named(BTreeMap::from([("j1".to_string(), 0.4)])),

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 use taskgram_sim::nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
-use taskgram_sim::{InitialJoints, RobotSpec, Sim, WorldSpec};
+use taskgram_sim::{InitialJoints, MeshCollision, RobotSpec, Sim, WorldSpec};
 
 /// Position tolerance, m.
 const POSITION_M: f64 = 1e-4;
@@ -48,6 +48,7 @@ fn disagreements(name: &str) -> (usize, Vec<String>) {
         let first_link = sample.links.keys().next().expect("links").clone();
         let mut spec = WorldSpec::with_robot(RobotSpec {
             urdf: fixture.urdf.clone(),
+            collision: MeshCollision::Hull,
             base_position: [0.0; 3],
             base_rpy: [0.0; 3],
             initial_joints: InitialJoints::Named(sample.joints.clone()),

@@ -199,9 +199,12 @@ fn header(scenario: &Scenario, sim: &Sim) -> rec::RunHeader {
             scenario.program_source.text.clone(),
         ),
     ];
-    let urdf = scenario.dir().join(&scenario.file.world.robot.urdf);
-    if let Ok(text) = std::fs::read_to_string(&urdf) {
-        attachments.push((scenario.file.world.robot.urdf.display().to_string(), text));
+    let world = &scenario.file.world;
+    let urdfs = std::iter::once(&world.robot.urdf).chain(world.fixtures.iter().map(|f| &f.urdf));
+    for urdf in urdfs {
+        if let Ok(text) = std::fs::read_to_string(scenario.dir().join(urdf)) {
+            attachments.push((urdf.display().to_string(), text));
+        }
     }
     rec::RunHeader {
         scenario_name: scenario.name.clone(),

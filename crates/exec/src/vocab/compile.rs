@@ -79,8 +79,7 @@ impl Cell {
         mode: MonitorMode,
     ) -> Cell {
         let objects = world
-            .objects
-            .iter()
+            .all_objects()
             .chain(added)
             .map(|o| (o.name.clone(), o.clone()))
             .collect();
