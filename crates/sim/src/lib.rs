@@ -110,6 +110,7 @@ pub mod bounds;
 mod control;
 mod convert;
 mod error;
+mod fixture;
 mod geometry;
 mod guard;
 pub mod kinematics;
@@ -129,6 +130,7 @@ pub use control::{
     SERVO_FREQUENCY_HZ,
 };
 pub use error::SimError;
+pub use fixture::FixtureSpec;
 pub use geometry::{BodyGeometry, BodyKind, ShapeGeometry, ShapeKind};
 pub use mesh::{MeshCollision, MeshData, MeshSpec};
 pub use nalgebra;
