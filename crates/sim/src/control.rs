@@ -7,13 +7,30 @@
 //! rapier's implicit multibody motor with stiffness `ω²` and damping `2ζω`
 //! (`ω = 2π ·` [`SERVO_FREQUENCY_HZ`], `ζ =` [`SERVO_DAMPING_RATIO`]), its force capped at the
 //! joint's effort limit.
+//!
+//! # Which solve a twist takes
+//!
+//! A six-joint arm asked to move every direction of the twist (nothing [`TwistPriority::free`],
+//! no [`crate::RobotSpec::posture`]) takes plain damped least squares
+//! ([`damped_least_squares`]): with a square Jacobian any split of the directions gives the same
+//! exact solution, and this path is the one every bundled scenario's trace was recorded with.
+//! Every other arm and command takes the prioritized solve
+//! ([`crate::kinematics::prioritized_least_squares`], after Siciliano and Slotine 1991): the
+//! directions the task commands ([`TwistPriority::commanded`]) first, the ones it only holds
+//! (the rest, but the free ones) as far as the null space of the first allows, and in what
+//! joint motion is left a pull towards the posture, `q̇ += N·k·(q_posture − q)` with
+//! `k =` [`POSTURE_GAIN_PER_S`] (the posture is the scenario's, or the start configuration).
+//! A five-joint arm then does what is commanded and holds its orientation only as far as it
+//! can; a seven-joint arm's elbow stays where it was instead of drifting under cyclic motion.
+//! On a free direction the pose loop's reference follows the tool, so no error builds up there.
 
-use nalgebra::{Isometry3, Vector3, Vector6};
+use nalgebra::{DMatrix, DVector, Isometry3, Vector3, Vector6};
 
 use crate::convert::f32_of;
 use crate::error::{SimError, invalid};
 use crate::kinematics::{
-    damped_least_squares, integrate_twist, pose_error, saturate_joint_velocities,
+    damped_inverse, damped_least_squares, integrate_twist, pose_error, prioritized_least_squares,
+    saturate_joint_velocities,
 };
 use crate::sim::Sim;
 
@@ -36,6 +53,36 @@ pub const CARTESIAN_GAIN_PER_S: f64 = 20.0;
 pub const MAX_CARTESIAN_ERROR: (f64, f64) = (0.01, 0.05);
 /// Joints stop moving towards a position limit closer than this, rad or m.
 pub const LIMIT_MARGIN: f64 = 0.01;
+/// Gain of the null-space pull towards the posture, 1/s: a joint 0.1 rad off its posture in
+/// the task's null space turns back at 0.2 rad/s, a time constant of half a second, slow
+/// beside the pose loop ([`CARTESIAN_GAIN_PER_S`]) so the two do not fight where the null
+/// space turns.
+pub const POSTURE_GAIN_PER_S: f64 = 2.0;
+
+/// How the directions of a tool twist rank, in the world frame. Each direction is a unit
+/// 6-vector `[linear; angular]` that is either linear or angular (a task frame's axis turned
+/// into the world), and the directions of one list are orthogonal to each other and to the
+/// other's. The directions in neither list are held, with the lowest priority.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct TwistPriority {
+    /// The directions the task commands: solved first.
+    pub commanded: Vec<Vector6<f64>>,
+    /// The directions the task releases: neither commanded nor held; the pose loop's
+    /// reference follows the tool along them.
+    pub free: Vec<Vector6<f64>>,
+}
+
+impl TwistPriority {
+    /// The rows of the directions, one per row (k × 6).
+    fn rows(directions: &[Vector6<f64>]) -> DMatrix<f64> {
+        DMatrix::from_fn(directions.len(), 6, |r, c| directions[r][c])
+    }
+
+    /// The projector onto the directions (6 × 6).
+    fn projector(directions: &[Vector6<f64>]) -> nalgebra::Matrix6<f64> {
+        directions.iter().map(|d| d * d.transpose()).sum()
+    }
+}
 
 /// What the arm's joints (all but the fingers) are told to do, held until the next command.
 #[derive(Debug, Clone)]
@@ -48,6 +95,7 @@ pub(crate) enum ArmCommand {
         linear_mps: Vector3<f64>,
         angular_radps: Vector3<f64>,
         reference: Isometry3<f64>,
+        priority: TwistPriority,
     },
 }
 
@@ -66,15 +114,22 @@ pub(crate) struct Controller {
     pub(crate) arm: ArmCommand,
     pub(crate) gripper: Option<GripperCommand>,
     pub(crate) gravity_compensation: bool,
+    /// The configuration the null space is pulled towards, [`Sim::joint_names`] order.
+    pub(crate) posture: Vec<f64>,
+    /// Whether the scenario gave the posture (else it is the start configuration).
+    pub(crate) posture_given: bool,
 }
 
 impl Controller {
-    /// Every joint held still (zero velocity), no gripper command, gravity compensated.
-    pub(crate) fn new(joint_count: usize) -> Controller {
+    /// Every joint held still (zero velocity), no gripper command, gravity compensated; the
+    /// posture `posture`, given by the scenario or not.
+    pub(crate) fn new(posture: Vec<f64>, posture_given: bool) -> Controller {
         Controller {
-            arm: ArmCommand::JointVelocity(vec![0.0; joint_count]),
+            arm: ArmCommand::JointVelocity(vec![0.0; posture.len()]),
             gripper: None,
             gravity_compensation: true,
+            posture,
+            posture_given,
         }
     }
 }
@@ -88,6 +143,22 @@ impl Sim {
         linear_mps_world: Vector3<f64>,
         angular_radps_world: Vector3<f64>,
     ) {
+        self.command_tool_twist_with(
+            linear_mps_world,
+            angular_radps_world,
+            TwistPriority::default(),
+        );
+    }
+
+    /// [`Sim::command_tool_twist`] with the twist's directions ranked: the commanded ones
+    /// first, the held ones as far as the arm can, the free ones left to follow (see the
+    /// module's *Which solve a twist takes*).
+    pub fn command_tool_twist_with(
+        &mut self,
+        linear_mps_world: Vector3<f64>,
+        angular_radps_world: Vector3<f64>,
+        priority: TwistPriority,
+    ) {
         let reference = match &self.control.arm {
             ArmCommand::ToolTwist { reference, .. } => *reference,
             ArmCommand::JointVelocity(_) => self.tool_pose(),
@@ -96,7 +167,32 @@ impl Sim {
             linear_mps: linear_mps_world,
             angular_radps: angular_radps_world,
             reference,
+            priority,
         };
+    }
+
+    /// How many independent tool motions the arm has along `directions` (world, as in
+    /// [`TwistPriority`]) at its configuration now: the rank of those rows of the tool
+    /// Jacobian. Fewer than `directions.len()` means a task commanding them cannot be done.
+    pub fn twist_rank(&self, directions: &[Vector6<f64>]) -> usize {
+        let rows = TwistPriority::rows(directions) * self.tool_jacobian();
+        damped_inverse(&rows).rank
+    }
+
+    /// How many joints move the tool: those on the chain from the base to the tool, fingers
+    /// and `<mimic>` followers left out.
+    pub fn tool_joint_count(&self) -> usize {
+        self.robot
+            .joints
+            .iter()
+            .filter(|j| j.on_tool_chain && !j.is_finger && j.mimic.is_none())
+            .count()
+    }
+
+    /// The configuration the controller pulls the arm's null space towards ([`Sim::joint_names`]
+    /// order): the scenario's `posture`, or the start configuration.
+    pub fn posture(&self) -> &[f64] {
+        &self.control.posture
     }
 
     /// Drives every joint at the given velocity (rad/s or m/s, [`Sim::joint_names`] order),
@@ -121,6 +217,7 @@ impl Sim {
             linear_mps: Vector3::zeros(),
             angular_radps: Vector3::zeros(),
             reference: self.tool_pose(),
+            priority: TwistPriority::default(),
         };
     }
 
@@ -187,6 +284,70 @@ impl Sim {
         Ok(())
     }
 
+    /// Whether the twist takes plain damped least squares: six joints move the tool, nothing
+    /// is free and the scenario gave no posture (see the module's *Which solve a twist takes*).
+    fn plain_dls_suffices(&self, priority: &TwistPriority) -> bool {
+        priority.free.is_empty() && !self.control.posture_given && self.tool_joint_count() == 6
+    }
+
+    /// The prioritized solve of one step: the pose loop's error with the free directions
+    /// dropped (the reference follows the tool there) and the commanded and held parts capped
+    /// each on its own (an error the arm cannot close on a held direction does not shrink the
+    /// commanded one's), then commanded before held before posture. Returns the joint
+    /// velocities and the reference to keep.
+    fn prioritized_twist(
+        &self,
+        current: &Isometry3<f64>,
+        reference: Isometry3<f64>,
+        feedforward: &Vector6<f64>,
+        priority: &TwistPriority,
+        q: &[f64],
+    ) -> (Vec<f64>, Isometry3<f64>) {
+        let identity = nalgebra::Matrix6::<f64>::identity();
+        let keep = identity - TwistPriority::projector(&priority.free);
+        let commanded = TwistPriority::projector(&priority.commanded);
+        let held = keep - commanded;
+        let (dp, dr) = pose_error(current, &reference);
+        let error = keep * Vector6::new(dp.x, dp.y, dp.z, dr.x, dr.y, dr.z);
+        let (max_dp, max_dr) = MAX_CARTESIAN_ERROR;
+        let capped = |e: Vector6<f64>| {
+            let mut lin = e.fixed_rows::<3>(0).into_owned();
+            let mut ang = e.fixed_rows::<3>(3).into_owned();
+            if lin.norm() > max_dp {
+                lin *= max_dp / lin.norm();
+            }
+            if ang.norm() > max_dr {
+                ang *= max_dr / ang.norm();
+            }
+            Vector6::new(lin.x, lin.y, lin.z, ang.x, ang.y, ang.z)
+        };
+        let error = capped(commanded * error) + capped(held * error);
+        let mut kept = *current;
+        kept.translation.vector += error.fixed_rows::<3>(0);
+        kept.rotation =
+            nalgebra::UnitQuaternion::from_scaled_axis(error.fixed_rows::<3>(3).into_owned())
+                * current.rotation;
+        let twist = keep * (feedforward + error * CARTESIAN_GAIN_PER_S);
+        let jacobian = self.tool_jacobian();
+        let rows = TwistPriority::rows(&priority.commanded);
+        let primary = &rows * &jacobian;
+        let primary_velocity = &rows * twist;
+        let secondary = DMatrix::from_fn(6, 6, |r, c| held[(r, c)]) * &jacobian;
+        let secondary_velocity = DVector::from_iterator(6, (held * twist).iter().copied());
+        let solution =
+            prioritized_least_squares(&primary, &primary_velocity, &secondary, &secondary_velocity);
+        let to_posture = DVector::from_iterator(
+            q.len(),
+            self.control
+                .posture
+                .iter()
+                .zip(q)
+                .map(|(p, q)| POSTURE_GAIN_PER_S * (p - q)),
+        );
+        let qd = solution.joint_velocities + solution.null_projector * to_posture;
+        (qd.iter().copied().collect(), kept)
+    }
+
     /// Turns the held commands into servo targets and writes them into the multibody: the
     /// part of a step before the physics.
     pub(crate) fn apply_commands(&mut self) {
@@ -201,6 +362,38 @@ impl Sim {
             linear_mps,
             angular_radps,
             reference,
+            priority,
+        } = self.control.arm.clone()
+            && !self.plain_dls_suffices(&priority)
+        {
+            let current = self.tool_pose();
+            let reference = integrate_twist(&reference, &linear_mps, &angular_radps, dt);
+            let (solution, reference) = self.prioritized_twist(
+                &current,
+                reference,
+                &Vector6::new(
+                    linear_mps.x,
+                    linear_mps.y,
+                    linear_mps.z,
+                    angular_radps.x,
+                    angular_radps.y,
+                    angular_radps.z,
+                ),
+                &priority,
+                &q,
+            );
+            qd = solution;
+            self.control.arm = ArmCommand::ToolTwist {
+                linear_mps,
+                angular_radps,
+                reference,
+                priority,
+            };
+        } else if let ArmCommand::ToolTwist {
+            linear_mps,
+            angular_radps,
+            reference,
+            priority,
         } = self.control.arm.clone()
         {
             let current = self.tool_pose();
@@ -230,6 +423,7 @@ impl Sim {
                 linear_mps,
                 angular_radps,
                 reference,
+                priority,
             };
         }
         let max_velocity: Vec<f64> = self.robot.joints.iter().map(|j| j.max_velocity).collect();

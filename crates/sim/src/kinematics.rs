@@ -1,7 +1,23 @@
-//! Kinematics on SE(3): pose errors, damped least squares, joint velocity saturation.
+//! Kinematics on SE(3): pose errors, damped least squares (plain and prioritized), joint
+//! velocity saturation.
 //!
 //! Pure functions on nalgebra f64 types, so the executor can reuse them (e.g. to servo to a
 //! pose) and they can be tested without a simulator.
+//!
+//! # Task priority
+//!
+//! [`prioritized_least_squares`] solves two tasks in order, as Siciliano and Slotine, "A
+//! general framework for managing multiple tasks in highly redundant robotic systems" (ICAR
+//! 1991), and Nakamura, Hanafusa and Yoshikawa (1987) do: the primary task `J₁ q̇ = v₁` first,
+//! `q̇₁ = J₁^# v₁`, then the secondary `J₂ q̇ = v₂` as far as the primary's null space allows,
+//! `q̇ = q̇₁ + (J₂N₁)^# (v₂ − J₂ q̇₁)` with `N₁ = I − J₁⁺J₁`; what is left of the joint space,
+//! the null space `N` of both, takes a posture velocity, `q̇ += N·k·(q_posture − q)` (the
+//! controller's gain is [`crate::control::POSTURE_GAIN_PER_S`]). `^#` is a damped
+//! pseudo-inverse from the SVD, damped only near a singularity (Chiaverini 1997's singular
+//! region: `λ² = (1 − (σ_min/ε)²) λ_max²` for `σ_min < ε`), so a task the arm cannot fully
+//! do slows in its hard direction instead of exploding; the null-space projectors are the
+//! undamped ones (singular values above [`RANK_TOLERANCE`]), so the lower task never leaks
+//! into the higher.
 
 use nalgebra::{DMatrix, DVector, Isometry3, Matrix6, Vector3, Vector6};
 
@@ -61,6 +77,108 @@ pub fn damped_least_squares(jacobian: &DMatrix<f64>, twist: &Vector6<f64>) -> DV
     jacobian.transpose() * y
 }
 
+/// Singular values at or below this count as zero: for the rank of a task's rows and for the
+/// null-space projectors. A joint that cannot move the tool along a task's direction gives
+/// exactly zero up to rounding (1e-16); a near-singular configuration gives far more.
+pub const RANK_TOLERANCE: f64 = 1e-6;
+/// Below this smallest singular value of a prioritized task's rows (m or rad per rad) its
+/// pseudo-inverse is damped (Chiaverini's singular region).
+pub const PRIORITY_SINGULAR_REGION: f64 = 0.02;
+
+/// A matrix's damped pseudo-inverse `A^#` and the undamped projector `I − A⁺A` onto its null
+/// space, from one SVD.
+#[derive(Debug, Clone)]
+pub struct DampedInverse {
+    /// `A^# = V diag(σ/(σ² + λ²)) Uᵀ` (n × m).
+    pub inverse: DMatrix<f64>,
+    /// `I − A⁺A` (n × n), with singular values at or below [`RANK_TOLERANCE`] taken as zero.
+    pub null_projector: DMatrix<f64>,
+    /// How many singular values exceed [`RANK_TOLERANCE`].
+    pub rank: usize,
+}
+
+/// The damped pseudo-inverse of `a` (m × n, any shape, m or n may be zero) and its null-space
+/// projector. The damping is `λ² = (1 − (σ_min/ε)²) λ_max²` when the smallest singular value
+/// above the rank tolerance, `σ_min`, is below `ε =` [`PRIORITY_SINGULAR_REGION`], with
+/// `λ_max =` [`DLS_DAMPING_MAX`], and [`DLS_DAMPING_MIN`]² otherwise.
+pub fn damped_inverse(a: &DMatrix<f64>) -> DampedInverse {
+    let (m, n) = a.shape();
+    if m == 0 || n == 0 {
+        return DampedInverse {
+            inverse: DMatrix::zeros(n, m),
+            null_projector: DMatrix::identity(n, n),
+            rank: 0,
+        };
+    }
+    let svd = a.clone().svd(true, true);
+    let (Some(u), Some(v_t)) = (&svd.u, &svd.v_t) else {
+        unreachable!("the SVD was asked for both U and Vᵀ");
+    };
+    let sigma = &svd.singular_values;
+    let sigma_min = sigma
+        .iter()
+        .copied()
+        .filter(|s| *s > RANK_TOLERANCE)
+        .fold(f64::INFINITY, f64::min);
+    let lambda2 = if sigma_min < PRIORITY_SINGULAR_REGION {
+        let r = sigma_min / PRIORITY_SINGULAR_REGION;
+        DLS_DAMPING_MIN.powi(2) + (1.0 - r * r) * DLS_DAMPING_MAX.powi(2)
+    } else {
+        DLS_DAMPING_MIN.powi(2)
+    };
+    let mut inverse = DMatrix::zeros(n, m);
+    let mut null_projector = DMatrix::identity(n, n);
+    let mut rank = 0;
+    for (k, s) in sigma.iter().copied().enumerate() {
+        if s <= RANK_TOLERANCE {
+            continue;
+        }
+        rank += 1;
+        let v = v_t.row(k).transpose();
+        inverse += &v * u.column(k).transpose() * (s / (s * s + lambda2));
+        null_projector -= &v * v.transpose();
+    }
+    DampedInverse {
+        inverse,
+        null_projector,
+        rank,
+    }
+}
+
+/// The solution of a prioritized solve: the joint velocities and the null space left over.
+#[derive(Debug, Clone)]
+pub struct PrioritizedSolution {
+    /// `q̇ = q̇₁ + (J₂N₁)^# (v₂ − J₂ q̇₁)`.
+    pub joint_velocities: DVector<f64>,
+    /// The projector onto the joint motions that change neither task (n × n): where a
+    /// posture velocity may go.
+    pub null_projector: DMatrix<f64>,
+}
+
+/// Two tasks solved in order (see the module's *Task priority*): `primary` rows `J₁` (k × n)
+/// with velocities `v₁` are met exactly when the arm can (up to the damping near a
+/// singularity); `secondary` rows `J₂` with `v₂` as far as `J₁`'s null space allows, in the
+/// least-squares sense.
+pub fn prioritized_least_squares(
+    primary: &DMatrix<f64>,
+    primary_velocity: &DVector<f64>,
+    secondary: &DMatrix<f64>,
+    secondary_velocity: &DVector<f64>,
+) -> PrioritizedSolution {
+    let first = damped_inverse(primary);
+    let qd1 = &first.inverse * primary_velocity;
+    let projected = secondary * &first.null_projector;
+    let second = damped_inverse(&projected);
+    let residual = secondary_velocity - secondary * &qd1;
+    let joint_velocities = qd1 + &first.null_projector * (&second.inverse * residual);
+    // The null space of both: N₁ minus what J₂N₁ uses of it (J₂N₁'s row space lies in N₁'s).
+    let null_projector = &first.null_projector * second.null_projector;
+    PrioritizedSolution {
+        joint_velocities,
+        null_projector,
+    }
+}
+
 /// Scales `qd` uniformly so no joint exceeds its velocity limit (keeping the direction of
 /// motion), then stops any joint that would leave its position limits within `margin`.
 pub fn saturate_joint_velocities(
@@ -117,6 +235,92 @@ mod tests {
         for i in 0..6 {
             assert!((back[i] - twist[i]).abs() < 1e-4, "{back}");
         }
+    }
+
+    /// A 6 × 5 Jacobian (five joints, six task rows) of full column rank.
+    fn five_joint_jacobian() -> DMatrix<f64> {
+        DMatrix::<f64>::from_fn(6, 5, |r, c| {
+            let (r, c) = (r as f64, c as f64);
+            (0.7 * r + 1.3 * c).sin() + if (r - c).abs() < 0.5 { 2.0 } else { 0.0 }
+        })
+    }
+
+    #[test]
+    fn the_primary_rows_are_met_exactly_and_the_secondary_as_far_as_the_null_space_allows() {
+        let jacobian = five_joint_jacobian();
+        // Primary: rows 0..3 (three commanded directions); secondary: rows 3..6.
+        let (j1, j2) = (
+            jacobian.rows(0, 3).into_owned(),
+            jacobian.rows(3, 3).into_owned(),
+        );
+        let v1 = DVector::from_vec(vec![0.1, -0.05, 0.02]);
+        let v2 = DVector::from_vec(vec![0.3, -0.2, 0.1]);
+        let s = prioritized_least_squares(&j1, &v1, &j2, &v2);
+        let qd = &s.joint_velocities;
+        assert!((&j1 * qd - &v1).norm() < 1e-5, "primary {}", &j1 * qd);
+        // Five joints, three primary rows: two joint motions are left for three secondary
+        // rows, which the secondary meets in the least-squares sense within them.
+        let first = damped_inverse(&j1);
+        assert_eq!(first.rank, 3);
+        let n1 = &first.null_projector;
+        let residual = &j2 * qd - &v2;
+        let nudge = |d: &DVector<f64>| (&j2 * (qd + n1 * d) - &v2).norm();
+        for k in 0..5 {
+            let mut d = DVector::zeros(5);
+            d[k] = 1e-3;
+            assert!(
+                nudge(&d) >= residual.norm() - 1e-9,
+                "a null-space step helps the secondary"
+            );
+            d[k] = -1e-3;
+            assert!(
+                nudge(&d) >= residual.norm() - 1e-9,
+                "a null-space step helps the secondary"
+            );
+        }
+        assert!(
+            residual.norm() > 1e-3,
+            "three rows cannot all be met with two motions"
+        );
+        // No joint motion is left that changes neither task.
+        assert!(s.null_projector.norm() < 1e-9, "{}", s.null_projector);
+    }
+
+    #[test]
+    fn a_secondary_task_that_fits_in_the_null_space_is_met_too() {
+        // 5 joints, 2 primary rows, 3 secondary rows: all five rows can be met.
+        let jacobian = five_joint_jacobian().rows(0, 5).into_owned();
+        let (j1, j2) = (
+            jacobian.rows(0, 2).into_owned(),
+            jacobian.rows(2, 3).into_owned(),
+        );
+        let v1 = DVector::from_vec(vec![0.1, -0.05]);
+        let v2 = DVector::from_vec(vec![0.02, 0.04, -0.03]);
+        let s = prioritized_least_squares(&j1, &v1, &j2, &v2);
+        assert!((&j1 * &s.joint_velocities - &v1).norm() < 1e-5);
+        assert!((&j2 * &s.joint_velocities - &v2).norm() < 1e-5);
+    }
+
+    #[test]
+    fn a_rank_deficient_primary_is_met_where_it_can_be_and_the_null_space_is_what_is_left() {
+        // Two identical primary rows: rank 1 of 2; six joints minus that one leave five.
+        let row = DMatrix::from_row_slice(1, 6, &[1.0, 0.5, 0.0, -0.2, 0.0, 0.3]);
+        let j1 = DMatrix::from_fn(2, 6, |_, c| row[(0, c)]);
+        let d = damped_inverse(&j1);
+        assert_eq!(d.rank, 1);
+        let trace: f64 = (0..6).map(|i| d.null_projector[(i, i)]).sum();
+        assert!((trace - 5.0).abs() < 1e-9, "{trace}");
+        let qd = &d.inverse * DVector::from_vec(vec![0.1, 0.1]);
+        assert!(((&row * &qd)[0] - 0.1).abs() < 1e-5);
+        // Nothing commanded: no motion, and every joint motion is free.
+        let none = prioritized_least_squares(
+            &DMatrix::zeros(0, 6),
+            &DVector::zeros(0),
+            &DMatrix::zeros(0, 6),
+            &DVector::zeros(0),
+        );
+        assert!(none.joint_velocities.norm() == 0.0);
+        assert!((none.null_projector - DMatrix::<f64>::identity(6, 6)).norm() < 1e-12);
     }
 
     #[test]

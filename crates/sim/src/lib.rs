@@ -59,6 +59,13 @@
 //!   instead of winding up. Tool twists go through damped least squares
 //!   ([`kinematics::damped_least_squares`]) with a pose loop of gain [`CARTESIAN_GAIN_PER_S`]
 //!   around them; the loop's error is capped ([`MAX_CARTESIAN_ERROR`]) for the same reason.
+//!   That is for six joints that move the tool; an arm with fewer or more, a twist with free
+//!   directions, or a scenario with a [`RobotSpec::posture`], takes the prioritized solve
+//!   ([`kinematics::prioritized_least_squares`], after Siciliano and Slotine 1991): the
+//!   directions the task commands ([`TwistPriority`]) first, the held ones as far as the first
+//!   leaves room, then a pull of gain [`POSTURE_GAIN_PER_S`] towards the posture in the null
+//!   space left over (the seven-joint Panda's elbow does not drift under cyclic motion,
+//!   `tests/redundancy.rs`).
 //! - Gravity compensation is on by default ([`Sim::set_gravity_compensation`]): the links
 //!   do not feel their weight, as if the controller fed the exact gravity torque forward. Objects
 //!   and payloads do feel gravity.
@@ -118,8 +125,8 @@ mod world;
 
 pub use bounds::Bounds;
 pub use control::{
-    CARTESIAN_GAIN_PER_S, LIMIT_MARGIN, MAX_CARTESIAN_ERROR, MAX_SERVO_LEAD, SERVO_DAMPING_RATIO,
-    SERVO_FREQUENCY_HZ,
+    CARTESIAN_GAIN_PER_S, LIMIT_MARGIN, MAX_CARTESIAN_ERROR, MAX_SERVO_LEAD, POSTURE_GAIN_PER_S,
+    SERVO_DAMPING_RATIO, SERVO_FREQUENCY_HZ, TwistPriority,
 };
 pub use error::SimError;
 pub use geometry::{BodyGeometry, BodyKind, ShapeGeometry, ShapeKind};

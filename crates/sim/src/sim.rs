@@ -90,6 +90,17 @@ impl Sim {
         let mut collider_names = HashMap::new();
         let robot = RobotModel::load(&mut world, spec, base_dir, &mut collider_names)?;
         let joint_count = robot.joints.len();
+        let posture = match &spec.robot.posture {
+            Some(p) if p.len() != joint_count => {
+                return Err(SimError::JointCount {
+                    what: "robot.posture",
+                    expected: joint_count,
+                    given: p.len(),
+                });
+            }
+            Some(p) => p.clone(),
+            None => robot.joints.iter().map(|j| j.target_pos).collect(),
+        };
         let mut sim = Sim {
             world,
             dt_secs: spec.dt_secs,
@@ -97,7 +108,7 @@ impl Sim {
             robot,
             objects: BTreeMap::new(),
             collider_names,
-            control: Controller::new(joint_count),
+            control: Controller::new(posture, spec.robot.posture.is_some()),
             sensors: Sensors::new(&spec.sensor, spec.dt_secs),
             tool_force_world_n: Vector3::zeros(),
             object_torques: Vec::new(),

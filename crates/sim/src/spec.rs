@@ -383,6 +383,13 @@ pub struct RobotSpec {
     /// Starting joint positions (radians, metres): see [`InitialJoints`]. Default all zero.
     #[serde(default)]
     pub initial_joints: InitialJoints,
+    /// The configuration the controller pulls the arm's redundant joint motions towards
+    /// (radians, metres): one value per movable joint in [`crate::Sim::joint_names`] order, as
+    /// an ordered `initial_joints` lists them, fingers included (their values are not used:
+    /// the gripper command moves them). Only joint motions that leave the tool's task alone
+    /// are used for it (a seven-joint arm's elbow). Default: the start configuration.
+    #[serde(default)]
+    pub posture: Option<Vec<f64>>,
     /// The link whose frame is the tool pose (the TCP), e.g. `tcp`.
     pub tool_link: String,
     /// The link whose frame is the F/T sensor's measurement frame. Contacts on this link's
@@ -439,6 +446,18 @@ impl RobotSpec {
                 for (name, q) in m {
                     finite(name.clone(), *q, p);
                 }
+            }
+        }
+        // Its length once the URDF says how many joints there are.
+        for (i, q) in self.posture.iter().flatten().enumerate() {
+            if !q.is_finite() {
+                p.found.push(SpecProblem {
+                    path: p.at(&["posture", &i.to_string()]),
+                    message: format!(
+                        "`posture` must be finite numbers, not {}",
+                        crate::bounds::number(*q)
+                    ),
+                });
             }
         }
     }
@@ -558,6 +577,7 @@ impl RobotSpec {
             base_position: [0.0; 3],
             base_rpy: [0.0; 3],
             initial_joints: InitialJoints::Ordered(UR5E_HOME_JOINTS.to_vec()),
+            posture: None,
             tool_link: "tcp".into(),
             sensor_link: "ft_sensor".into(),
             package_paths: Vec::new(),

@@ -84,6 +84,7 @@ fn spec_for(urdf: &Path) -> WorldSpec {
         base_position: [0.0; 3],
         base_rpy: [0.0; 3],
         initial_joints: InitialJoints::default(),
+        posture: None,
         tool_link: "tip".into(),
         sensor_link: "arm".into(),
         package_paths: Vec::new(),

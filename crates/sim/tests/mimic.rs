@@ -18,6 +18,7 @@ fn panda(initial: &[(&str, f64)]) -> Sim {
                 .map(|(n, v)| ((*n).to_string(), *v))
                 .collect(),
         ),
+        posture: None,
         tool_link: "panda_hand_tcp".into(),
         sensor_link: "panda_hand".into(),
         package_paths: Vec::new(),
@@ -92,6 +93,7 @@ fn mimic_arm(dir: &Path, leader: &str, multiplier: f64, offset: f64) -> Result<S
         base_position: [0.0; 3],
         base_rpy: [0.0; 3],
         initial_joints: InitialJoints::Named(BTreeMap::from([("j1".to_string(), 0.4)])),
+        posture: None,
         tool_link: "b".into(),
         sensor_link: "a".into(),
         package_paths: Vec::new(),

@@ -51,6 +51,7 @@ fn disagreements(name: &str) -> (usize, Vec<String>) {
             base_position: [0.0; 3],
             base_rpy: [0.0; 3],
             initial_joints: InitialJoints::Named(sample.joints.clone()),
+            posture: None,
             tool_link: first_link.clone(),
             sensor_link: first_link,
             package_paths: Vec::new(),
