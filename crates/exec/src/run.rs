@@ -123,6 +123,8 @@ pub struct Run<'s> {
     published: usize,
     /// What the monitors found at the last tick, for its sample.
     monitored: Vec<Monitored>,
+    /// The axes the servos commanded at the last tick, to check a new set once.
+    commanded_axes: Vec<(taskgram_language::TaskId, usize)>,
     sensed: Sensed,
     status: Status,
     end: Option<RunEnd>,
@@ -164,6 +166,7 @@ impl<'s> Run<'s> {
             channels,
             stats: RunStats::default(),
             published: 0,
+            commanded_axes: Vec::new(),
             monitored: Vec::new(),
             sensed,
             status,
@@ -248,6 +251,13 @@ impl<'s> Run<'s> {
         let plans = &self.scenario.plans;
         if let Some(message) = divergence::runaway_command(&commands, &mixed, plans, &self.sim) {
             return Some(RunEnd::Diverged { message });
+        }
+        // A new set of commanded axes (a servo started): can the arm do them from here?
+        if mixed.commanded_axes != self.commanded_axes {
+            self.commanded_axes.clone_from(&mixed.commanded_axes);
+            if let Some(m) = mixing::uncontrollable(&commands, &mixed, plans, &self.sim) {
+                return Some(RunEnd::SimError(m));
+            }
         }
         let released = self.faults.gripper_released();
         if let Err(e) = mixed

@@ -451,6 +451,14 @@ impl Scenario {
                 "E0421",
                 e.to_string(),
             ),
+            SimError::JointCount {
+                what: "robot.posture",
+                ..
+            } => (
+                vec!["world".into(), "robot".into(), "posture".into()],
+                "E0421",
+                e.to_string(),
+            ),
             SimError::UnknownJoint { .. } | SimError::JointCount { .. } => (
                 vec!["world".into(), "robot".into(), "initial_joints".into()],
                 "E0421",

@@ -10,17 +10,43 @@
 //! what the tool applies, minus what the sensor reads the environment exert, the torque about
 //! the tool point. The velocities the laws give are turned back into a world-frame twist
 //! about the tool point.
+//!
+//! A command also says what each axis of its frame is to the controller ([`AxisRole`]): a law
+//! the program gave is commanded, and the arm does those first; an implicit hold (`move_to`'s
+//! orientation, `hold()`) and every axis nobody commands are held only as far as the arm can
+//! besides; a `free` axis is neither. The mixer turns the roles into directions in the world
+//! ([`crate::run`]'s `mixing`), the simulator solves them in that order
+//! (`taskgram_sim::TwistPriority`).
 
 use crate::eval::Sensed;
 use crate::vocab::{AxisLaw, Strategy, TaskFrame, reference_orientation};
 use taskgram_sim::Sim;
 use taskgram_sim::nalgebra::{Isometry3, UnitQuaternion, Vector3};
 
+/// What a servo does with one axis of its task frame, for the controller's priorities.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum AxisRole {
+    /// Not this servo's axis.
+    #[default]
+    Unowned,
+    /// A law the program gave (every `comply` axis, `move_to`'s x, y, z): done first.
+    Commanded,
+    /// An implicit hold (`move_to`'s orientation, `hold()`): held as far as the arm can.
+    HeldIfAble,
+    /// Released by `free`: neither commanded nor held.
+    Free,
+}
+
 /// A command for this tick: per world axis (x, y, z, rx, ry, rz) a velocity,
 /// or `None` when this servo leaves the axis alone.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Command {
     pub twist: [Option<f64>; 6],
+    /// Per axis of the task frame (x, y, z, rx, ry, rz): what the servo does with it.
+    pub roles: [AxisRole; 6],
+    /// The task frame's axes in the world (`world_from_frame`'s rotation) this tick, in which
+    /// `roles` are named; `None` for the world's.
+    pub frame_axes: Option<UnitQuaternion<f64>>,
     pub joint_velocities: Option<Vec<f64>>,
     pub gripper: Option<(f64, f64)>,
 }
@@ -76,9 +102,23 @@ impl Servo {
 
     pub fn command(&self, s: &Sensed, sim: &Sim) -> Command {
         match &self.strategy {
-            Strategy::Cartesian { frame, axes } => {
+            Strategy::Cartesian {
+                frame,
+                axes,
+                held_if_able,
+            } => {
                 let frame_pose = self.frame_pose(s, sim);
-                self.cartesian(frame, frame_pose, axes, s)
+                let mut command = self.cartesian(frame, frame_pose, axes, s);
+                for (i, law) in axes.iter().enumerate() {
+                    command.roles[i] = match law {
+                        None => AxisRole::Unowned,
+                        Some(AxisLaw::Free) => AxisRole::Free,
+                        Some(_) if held_if_able[i] => AxisRole::HeldIfAble,
+                        Some(_) => AxisRole::Commanded,
+                    };
+                }
+                command.frame_axes = frame_pose.map(|p| p.rotation);
+                command
             }
             Strategy::Joint {
                 target,
@@ -188,7 +228,7 @@ impl Servo {
 /// the tool applies along the axis. m/s.
 fn translation_law(law: &AxisLaw, r: f64, r0: f64, f: f64) -> f64 {
     match law {
-        AxisLaw::Hold => 0.0,
+        AxisLaw::Hold | AxisLaw::Free => 0.0,
         AxisLaw::Velocity(v) => *v,
         AxisLaw::Position {
             target,
@@ -217,7 +257,7 @@ fn translation_law(law: &AxisLaw, r: f64, r0: f64, f: f64) -> f64 {
 /// about the axis at the tool point. rad/s.
 fn rotation_law(law: &AxisLaw, angle: f64, torque: f64) -> f64 {
     match law {
-        AxisLaw::Hold => 0.0,
+        AxisLaw::Hold | AxisLaw::Free => 0.0,
         AxisLaw::Velocity(v) => *v,
         AxisLaw::Position {
             target,

@@ -2,13 +2,18 @@
 //! the arm and one for the gripper. Parallel branches own disjoint axes (the
 //! static check of [`crate::conflicts`]), so per axis at most one servo speaks;
 //! an axis nobody commands is held.
+//!
+//! The servos' axis roles ([`AxisRole`]) become the twist's priorities: each commanded or free
+//! axis of a task frame is a direction in the world (the frame's axis turned into the world,
+//! linear or angular), the rest are held with the lowest priority
+//! ([`taskgram_sim::TwistPriority`]).
 
-use crate::servo::Command;
-use crate::vocab::Plans;
+use crate::servo::{AxisRole, Command};
+use crate::vocab::{AXIS_NAMES, Plans};
 use taskgram_language::TaskId;
 use taskgram_record as rec;
-use taskgram_sim::nalgebra::Vector3;
-use taskgram_sim::{Sim, SimError};
+use taskgram_sim::nalgebra::{UnitQuaternion, Vector3, Vector6};
+use taskgram_sim::{Sim, SimError, TwistPriority};
 
 /// This tick's merged command.
 #[derive(Debug, Clone, Default)]
@@ -19,6 +24,11 @@ pub(crate) struct Mixed {
     pub joints: Option<Vec<f64>>,
     /// `(width m, force N)` of a gripper servo.
     pub gripper: Option<(f64, f64)>,
+    /// The twist's directions: commanded first, free left alone, the rest held.
+    pub priority: TwistPriority,
+    /// Which task commands which axis of its frame (the commanded directions, named), for
+    /// the check that the arm can do them when they change.
+    pub commanded_axes: Vec<(TaskId, usize)>,
     /// What each servo commanded, for the recording.
     pub servo_commands: Vec<rec::ServoCommand>,
 }
@@ -39,6 +49,18 @@ pub(crate) fn mix(commands: &[(TaskId, Command)], plans: &Plans) -> Mixed {
         if c.gripper.is_some() {
             m.gripper = c.gripper;
         }
+        let axes = c.frame_axes.unwrap_or_else(UnitQuaternion::identity);
+        for (i, role) in c.roles.iter().enumerate() {
+            let direction = || world_direction(&axes, i);
+            match role {
+                AxisRole::Commanded => {
+                    m.priority.commanded.push(direction());
+                    m.commanded_axes.push((*t, i));
+                }
+                AxisRole::Free => m.priority.free.push(direction()),
+                AxisRole::Unowned | AxisRole::HeldIfAble => {}
+            }
+        }
         let axis = |i: usize| c.twist[i].unwrap_or(0.0);
         m.servo_commands.push(rec::ServoCommand {
             task: plans.task(*t).name.clone(),
@@ -49,15 +71,76 @@ pub(crate) fn mix(commands: &[(TaskId, Command)], plans: &Plans) -> Mixed {
     m
 }
 
+/// Axis `i` (x, y, z, rx, ry, rz) of a frame with the world rotation `axes`, as a twist
+/// direction `[linear; angular]` in the world.
+fn world_direction(axes: &UnitQuaternion<f64>, i: usize) -> Vector6<f64> {
+    let mut unit = Vector3::zeros();
+    unit[i % 3] = 1.0;
+    let d = axes * unit;
+    if i < 3 {
+        Vector6::new(d.x, d.y, d.z, 0.0, 0.0, 0.0)
+    } else {
+        Vector6::new(0.0, 0.0, 0.0, d.x, d.y, d.z)
+    }
+}
+
+/// The commanded axes the arm cannot do at its configuration now, as a sentence: the task,
+/// its axes and frame, how many independent tool motions they need and how many the arm's
+/// joints give along them. `None` when it can do them all (or a joint servo runs).
+pub(crate) fn uncontrollable(
+    commands: &[(TaskId, Command)],
+    mixed: &Mixed,
+    plans: &Plans,
+    sim: &Sim,
+) -> Option<String> {
+    if mixed.joints.is_some() || mixed.priority.commanded.is_empty() {
+        return None;
+    }
+    let needed = mixed.priority.commanded.len();
+    let rank = sim.twist_rank(&mixed.priority.commanded);
+    if rank >= needed {
+        return None;
+    }
+    let tasks: Vec<String> = commands
+        .iter()
+        .filter(|(_, c)| c.roles.contains(&AxisRole::Commanded))
+        .map(|(t, c)| {
+            let axes: Vec<&str> = (0..6)
+                .filter(|i| c.roles[*i] == AxisRole::Commanded)
+                .map(|i| AXIS_NAMES[i])
+                .collect();
+            let frame = if c.frame_axes.is_some() {
+                "its task frame"
+            } else {
+                "the world frame"
+            };
+            format!(
+                "`{}` commands {} in {frame}",
+                plans.task(*t).name,
+                axes.join(", ")
+            )
+        })
+        .collect();
+    Some(format!(
+        "the arm cannot do what its task asks: {}, {needed} independent tool motions, but at \
+         this configuration its {} joints that move the tool give only {rank} along them; \
+         give the axes the task need not control to no law (they are then held as far as the \
+         arm can) or release one with `free`",
+        tasks.join("; "),
+        sim.tool_joint_count()
+    ))
+}
+
 impl Mixed {
     /// Sends the command to the simulator: the joint velocities or the tool twist, then
     /// the gripper's (held open once a fault has made it let go).
     pub(crate) fn apply(&self, sim: &mut Sim, gripper_released: bool) -> Result<(), SimError> {
         match &self.joints {
             Some(q) => sim.command_joint_velocities(q)?,
-            None => sim.command_tool_twist(
+            None => sim.command_tool_twist_with(
                 Vector3::new(self.twist[0], self.twist[1], self.twist[2]),
                 Vector3::new(self.twist[3], self.twist[4], self.twist[5]),
+                self.priority.clone(),
             ),
         }
         match (gripper_released, self.gripper) {

@@ -264,6 +264,15 @@ fn bare_call(name: &Name) -> Call {
 
 /// A `position` law in a frame whose origin is the tool (`tool`, `start`) has no coordinate
 /// but the distance from the start: it is measured from the start, as `offset` is.
+/// Whether a value is the law `free` (bare or called).
+fn is_free(v: &Value) -> bool {
+    match v {
+        Value::Name(n) => n.text == "free",
+        Value::Call(c) => c.name.text == "free",
+        _ => false,
+    }
+}
+
 fn measured_in(law: AxisLaw, frame: &TaskFrame) -> AxisLaw {
     match (law, frame) {
         (
@@ -390,6 +399,23 @@ impl Compiler<'_> {
             self.diags.push(did_you_mean(d, &call.name.text, names()));
             return None;
         };
+        if def.id != StrategyId::Comply
+            && let Some(arg) = call.args.iter().find(|arg| is_free(&arg.value))
+        {
+            let axis = arg.key.as_ref().map_or("an axis", |k| k.text.as_str());
+            let d = Diagnostic::error(
+                "E0319",
+                arg.span,
+                format!("`{}` has no axis to release: `free` is a law of `comply`'s axes", def.name),
+            )
+            .with_label(format!("`{axis} = free` given to `{}`", def.name))
+            .with_note(format!(
+                "`{}` owns its axes as a whole; to let an axis go, write the task with `comply`, e.g. `comply(x = offset(0.1), y = hold, z = hold, rz = free)`",
+                def.name
+            ));
+            self.diags.push(d);
+            return None;
+        }
         let what = format!("`{}`", def.name);
         let before = self.diags.len();
         let mut a = Binder::new(call, &what, def.params, &mut self.diags);
@@ -413,7 +439,11 @@ impl Compiler<'_> {
                     });
                     axes[i + 3] = Some(AxisLaw::Hold);
                 }
-                Strategy::Cartesian { frame, axes }
+                Strategy::Cartesian {
+                    frame,
+                    axes,
+                    held_if_able: [false, false, false, true, true, true],
+                }
             }
             StrategyId::Comply => {
                 let frame = self.frame(&mut a);
@@ -432,11 +462,16 @@ impl Compiler<'_> {
                         "`comply` needs at least one axis, e.g. `comply(z = force(-10))`".into(),
                     );
                 }
-                Strategy::Cartesian { frame, axes }
+                Strategy::Cartesian {
+                    frame,
+                    axes,
+                    held_if_able: [false; 6],
+                }
             }
             StrategyId::Hold => Strategy::Cartesian {
                 frame: TaskFrame::World,
                 axes: std::array::from_fn(|_| Some(AxisLaw::Hold)),
+                held_if_able: [true; 6],
             },
             StrategyId::JointMove => Strategy::Joint {
                 target: a.numbers("target", &mut self.diags),
@@ -537,6 +572,7 @@ impl Compiler<'_> {
         let mut a = Binder::new(call, &what, params, &mut self.diags);
         let law = match def.id {
             LawId::Hold => AxisLaw::Hold,
+            LawId::Free => AxisLaw::Free,
             LawId::Velocity => AxisLaw::Velocity(a.number("v", &mut self.diags)),
             LawId::Position | LawId::Offset => AxisLaw::Position {
                 target: a.number("target", &mut self.diags),

@@ -32,6 +32,8 @@ pub enum TaskFrame {
 pub enum AxisLaw {
     /// Keep the axis where it was when the servo started.
     Hold,
+    /// Release the axis: the task neither commands nor holds it (`comply(rz = free)`).
+    Free,
     /// A constant velocity (m/s or rad/s).
     Velocity(f64),
     /// Position control `u = PC(Δr)`: `v = gain·(target − r)`, at most `max_speed`.
@@ -70,10 +72,13 @@ pub fn reference_orientation(world_from_frame: &UnitQuaternion<f64>) -> UnitQuat
 #[allow(clippy::large_enum_variant)] // one per task, built once
 pub enum Strategy {
     /// Per-axis laws on x, y, z, rx, ry, rz; `None` leaves an axis to others
-    /// (and, when nobody commands it, it is held).
+    /// (and, when nobody commands it, it is held). A law marked in `held_if_able` is an
+    /// implicit hold (`move_to`'s orientation, `hold()`): it ranks below the laws the program
+    /// gave, which the arm does first (see [`crate::servo`]).
     Cartesian {
         frame: TaskFrame,
         axes: [Option<AxisLaw>; 6],
+        held_if_able: [bool; 6],
     },
     /// Joint-space move to `target` at most `speed` rad/s per joint.
     Joint {
@@ -107,7 +112,7 @@ impl Strategy {
     /// not independent, so an axis of any frame but the world's claims every axis.
     pub fn actuators(&self) -> BTreeSet<Actuator> {
         match self {
-            Strategy::Cartesian { frame, axes } => {
+            Strategy::Cartesian { frame, axes, .. } => {
                 let mut s = BTreeSet::new();
                 for (i, a) in axes.iter().enumerate() {
                     if a.is_some() {

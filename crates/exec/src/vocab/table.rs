@@ -277,6 +277,7 @@ pub enum LawId {
     Position,
     Offset,
     Hold,
+    Free,
 }
 
 /// A constraint equation on one axis of `comply`.
@@ -794,6 +795,14 @@ pub static LAWS: &[LawDef] = &[
         rotation: &[],
         bare: true,
         doc: "keep the axis still (`hold` or `hold()`)",
+    },
+    LawDef {
+        name: "free",
+        id: LawId::Free,
+        params: &[],
+        rotation: &[],
+        bare: true,
+        doc: "release the axis: neither commanded nor held, it goes where the rest of the task takes it (`rz = free` lets a five-joint arm turn about z while it presses down); only in `comply`",
     },
 ];
 
