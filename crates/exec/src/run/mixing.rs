@@ -124,8 +124,8 @@ pub(crate) fn uncontrollable(
     Some(format!(
         "the arm cannot do what its task asks: {}, {needed} independent tool motions, but at \
          this configuration its {} joints that move the tool give only {rank} along them; \
-         give the axes the task need not control to no law (they are then held as far as the \
-         arm can) or release one with `free`",
+         leave out the axes the task need not control (they are then held as far as the arm \
+         can) or release one with `free`",
         tasks.join("; "),
         sim.tool_joint_count()
     ))
