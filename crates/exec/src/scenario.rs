@@ -519,6 +519,11 @@ impl Scenario {
                     e.to_string(),
                 )
             }
+            SimError::ToolMount { key, .. } => (
+                vec!["world".into(), "robot".into(), "tool".into(), (*key).into()],
+                "E0421",
+                e.to_string(),
+            ),
             SimError::SensorNotOnToolChain { .. } => (
                 vec!["world".into(), "robot".into(), "sensor_link".into()],
                 "E0421",

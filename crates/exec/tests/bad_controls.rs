@@ -71,3 +71,14 @@ fn free_given_to_a_strategy_without_axes_to_release_is_refused_at_its_place() {
 fn a_posture_of_the_wrong_length_is_refused_at_the_posture() {
     assert_refused_as_expected("robot_posture_wrong_length.toml");
 }
+
+#[test]
+fn a_tool_mounted_on_no_link_or_named_like_one_is_refused_at_its_place() {
+    assert_refused_as_expected("robot_tool_unknown_parent.toml");
+    assert_refused_as_expected("robot_tool_name_taken.toml");
+}
+
+#[test]
+fn a_mounted_tool_of_a_mesh_is_refused_at_its_shape() {
+    assert_refused_as_expected("robot_tool_mesh_shape.toml");
+}

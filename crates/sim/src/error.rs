@@ -99,6 +99,15 @@ pub enum SimError {
         /// What is wrong: no such file, not a mesh, no triangles, not closed, ...
         message: String,
     },
+    /// `[world.robot.tool]` cannot be mounted: its parent is not a link of the URDF, or its
+    /// name is one already. `key` is the setting at fault (`parent`, `name`).
+    #[error("{message} (the URDF is {})", path.display())]
+    ToolMount {
+        /// The URDF file.
+        path: PathBuf,
+        key: &'static str,
+        message: String,
+    },
     /// A link named in the robot spec (tool, sensor) does not exist in the URDF.
     #[error("{}: no link named `{link_name}` (needed as the {role} link)", path.display())]
     UnknownLink {

@@ -148,5 +148,6 @@ pub use sensing::{FingerContact, ObjectContact, ToolContact, Wrench};
 pub use sim::{DYNAMIC_CONTACT_FREQUENCY_HZ, Sim};
 pub use spec::{
     DEFAULT_FRICTION, DEFAULT_SOLVER_ITERATIONS, InitialJoints, JointSpec, ObjectSpec, RobotSpec,
-    SensorSpec, ShapeSpec, SpecProblem, UR5E_HOME_JOINTS, WorldSpec, bundled_robots_dir,
+    SensorSpec, ShapeSpec, SpecProblem, ToolMountSpec, UR5E_HOME_JOINTS, WorldSpec,
+    bundled_robots_dir,
 };

@@ -120,7 +120,13 @@ impl RobotModel {
         collider_names: &mut HashMap<ColliderHandle, String>,
     ) -> Result<RobotModel, SimError> {
         let rs = &spec.robot;
-        let resolved = urdf::load(&rs.urdf, base_dir, &rs.package_paths, rs.collision)?;
+        let resolved = urdf::load(
+            &rs.urdf,
+            base_dir,
+            &rs.package_paths,
+            rs.collision,
+            rs.tool.as_ref(),
+        )?;
         let path = resolved.path.clone();
         let robot = &resolved.robot;
         for (name, role) in [(&rs.tool_link, "tool"), (&rs.sensor_link, "sensor")] {

@@ -415,6 +415,86 @@ pub struct RobotSpec {
     /// (what a `--package-path` option feeds). Relative ones are resolved against `base_dir`.
     #[serde(default)]
     pub package_paths: Vec<PathBuf>,
+    /// A tool mounted on one of the URDF's links, the vendor's file left as it is: a probe
+    /// tip on a flange, a TCP at a jaw's tip. Default: none.
+    #[serde(default)]
+    pub tool: Option<ToolMountSpec>,
+}
+
+/// `[world.robot.tool]`: a link added to the robot, joined rigidly to `parent` at `xyz` and
+/// `rpy` (the parent's frame), that `tool_link` (and `sensor_link`) can name. With a `shape`
+/// it collides (a probe's ball, a pin); without one it is a frame only (a TCP).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ToolMountSpec {
+    /// The new link's name; it must not be a link of the URDF. Default `tool`.
+    #[serde(default = "default_tool_name")]
+    pub name: String,
+    /// The URDF link it is mounted on.
+    pub parent: String,
+    /// Where the tool's frame is in the parent's frame, m. Default the parent's origin.
+    #[serde(default)]
+    pub xyz: [f64; 3],
+    /// The tool frame's orientation in the parent's (roll, pitch, yaw), rad. Default 0.
+    #[serde(default)]
+    pub rpy: [f64; 3],
+    /// Its collision shape, centred on the tool's frame: a box, cylinder (along the frame's
+    /// z) or sphere, as an object's. Default none: a frame only.
+    #[serde(default)]
+    pub shape: Option<ShapeSpec>,
+    /// Its mass, kg; with a shape only. Default [`ToolMountSpec::DEFAULT_MASS_KG`].
+    #[serde(default)]
+    pub mass_kg: Option<f64>,
+}
+
+fn default_tool_name() -> String {
+    "tool".into()
+}
+
+impl ToolMountSpec {
+    /// A probe's mass when none is given, kg: a small steel tip.
+    pub const DEFAULT_MASS_KG: f64 = 0.02;
+
+    fn check_into(&self, p: &mut Problems) {
+        p.check_each("xyz", &ToolMountSpec::OFFSET_M, &self.xyz, "m");
+        p.check_each("rpy", &ObjectSpec::ANGLE_RAD, &self.rpy, "rad");
+        let size = ObjectSpec::SIZE_M;
+        match &self.shape {
+            None => {
+                if self.mass_kg.is_some() {
+                    p.found.push(SpecProblem {
+                        path: p.at(&["mass_kg"]),
+                        message: "`mass_kg` is for a tool with a `shape`: a frame has no mass"
+                            .into(),
+                    });
+                }
+            }
+            Some(ShapeSpec::Box { size: s }) => p.nested(&["shape", "box"], |p| {
+                p.check_each("size", &size, s, "m");
+            }),
+            Some(ShapeSpec::Cylinder { radius, height }) => {
+                p.nested(&["shape", "cylinder"], |p| {
+                    p.check(&["radius"], &size, *radius, "m");
+                    p.check(&["height"], &size, *height, "m");
+                });
+            }
+            Some(ShapeSpec::Sphere { radius }) => p.nested(&["shape", "sphere"], |p| {
+                p.check(&["radius"], &size, *radius, "m");
+            }),
+            Some(ShapeSpec::Mesh(_)) => p.found.push(SpecProblem {
+                path: p.at(&["shape", "mesh"]),
+                message: "a mounted tool's `shape` is a box, a cylinder or a sphere; a tool \
+                          from a mesh belongs in the URDF"
+                    .into(),
+            }),
+        }
+        if let Some(m) = self.mass_kg {
+            p.check(&["mass_kg"], &ObjectSpec::MASS_KG, m, "kg");
+        }
+    }
+
+    /// How far from its parent's origin a tool may be mounted, m.
+    pub const OFFSET_M: Bounds = Bounds::symmetric(2.0, "a tool longer than an arm's reach");
 }
 
 /// A convex hull per mesh: what the contact solver handles fastest, and vendors' collision
@@ -481,6 +561,9 @@ impl RobotSpec {
                     ),
                 });
             }
+        }
+        if let Some(tool) = &self.tool {
+            p.nested(&["tool"], |p| tool.check_into(p));
         }
     }
 }
@@ -604,6 +687,7 @@ impl RobotSpec {
             tool_link: "tcp".into(),
             sensor_link: "ft_sensor".into(),
             package_paths: Vec::new(),
+            tool: None,
         }
     }
 

@@ -16,6 +16,7 @@ use rapier3d_urdf::urdf_rs::{self, Geometry, JointType, Robot};
 use crate::convert::iso_from_xyz_rpy;
 use crate::error::SimError;
 use crate::mesh::MeshCollision;
+use crate::spec::{ShapeSpec, ToolMountSpec};
 
 /// A parsed URDF whose mesh filenames have been replaced by existing absolute paths.
 pub(crate) struct ResolvedUrdf {
@@ -30,8 +31,12 @@ pub(crate) fn load(
     base_dir: &Path,
     package_paths: &[PathBuf],
     collision: MeshCollision,
+    tool: Option<&ToolMountSpec>,
 ) -> Result<ResolvedUrdf, SimError> {
-    let resolved = parse(urdf, base_dir, package_paths)?;
+    let mut resolved = parse(urdf, base_dir, package_paths)?;
+    if let Some(tool) = tool {
+        mount(&mut resolved, tool)?;
+    }
     let converter = collision.converter();
     for link in &resolved.robot.links {
         for c in &link.collision {
@@ -48,6 +53,121 @@ pub(crate) fn load(
         }
     }
     Ok(resolved)
+}
+
+/// Adds `[world.robot.tool]` to the parsed URDF: a link joined to its parent by a fixed joint,
+/// with the tool's shape as its collision and a solid's inertia for its mass, so that the
+/// converter, the sensor's subtree and the recording treat it as any link of the file.
+fn mount(resolved: &mut ResolvedUrdf, tool: &ToolMountSpec) -> Result<(), SimError> {
+    let robot = &mut resolved.robot;
+    let err = |key, message| SimError::ToolMount {
+        path: resolved.path.clone(),
+        key,
+        message,
+    };
+    if !robot.links.iter().any(|l| l.name == tool.parent) {
+        return Err(err(
+            "parent",
+            format!(
+                "the tool is mounted on `{}`, which is not a link of the URDF",
+                tool.parent
+            ),
+        ));
+    }
+    if robot.links.iter().any(|l| l.name == tool.name) {
+        return Err(err(
+            "name",
+            format!(
+                "the tool's name `{}` is a link of the URDF already: give it another `name`",
+                tool.name
+            ),
+        ));
+    }
+    let zero = urdf_rs::Pose::default();
+    let (collision, inertial) = match &tool.shape {
+        None => (Vec::new(), urdf_rs::Inertial::default()),
+        Some(shape) => {
+            let m = tool.mass_kg.unwrap_or(ToolMountSpec::DEFAULT_MASS_KG);
+            // Solid bodies' inertia about their centre.
+            let (geometry, [ixx, iyy, izz]) = match *shape {
+                ShapeSpec::Box { size: [x, y, z] } => (
+                    Geometry::Box {
+                        size: urdf_rs::Vec3([x, y, z]),
+                    },
+                    [
+                        m * (y * y + z * z) / 12.0,
+                        m * (x * x + z * z) / 12.0,
+                        m * (x * x + y * y) / 12.0,
+                    ],
+                ),
+                ShapeSpec::Cylinder { radius, height } => {
+                    let side = m * (3.0 * radius * radius + height * height) / 12.0;
+                    (
+                        Geometry::Cylinder {
+                            radius,
+                            length: height,
+                        },
+                        [side, side, m * radius * radius / 2.0],
+                    )
+                }
+                ShapeSpec::Sphere { radius } => {
+                    (Geometry::Sphere { radius }, [0.4 * m * radius * radius; 3])
+                }
+                // Refused by the spec's check.
+                ShapeSpec::Mesh(_) => {
+                    return Err(err(
+                        "shape",
+                        "a mounted tool's shape cannot be a mesh".into(),
+                    ));
+                }
+            };
+            let collision = vec![urdf_rs::Collision {
+                name: None,
+                origin: zero.clone(),
+                geometry,
+            }];
+            let inertial = urdf_rs::Inertial {
+                origin: zero.clone(),
+                mass: urdf_rs::Mass { value: m },
+                inertia: urdf_rs::Inertia {
+                    ixx,
+                    ixy: 0.0,
+                    ixz: 0.0,
+                    iyy,
+                    iyz: 0.0,
+                    izz,
+                },
+            };
+            (collision, inertial)
+        }
+    };
+    robot.links.push(urdf_rs::Link {
+        name: tool.name.clone(),
+        inertial,
+        visual: Vec::new(),
+        collision,
+    });
+    robot.joints.push(urdf_rs::Joint {
+        name: format!("{}_mount", tool.name),
+        joint_type: JointType::Fixed,
+        origin: urdf_rs::Pose {
+            xyz: urdf_rs::Vec3(tool.xyz),
+            rpy: urdf_rs::Vec3(tool.rpy),
+        },
+        parent: urdf_rs::LinkName {
+            link: tool.parent.clone(),
+        },
+        child: urdf_rs::LinkName {
+            link: tool.name.clone(),
+        },
+        axis: urdf_rs::Axis::default(),
+        limit: urdf_rs::JointLimit::default(),
+        calibration: None,
+        dynamics: None,
+        mimic: None,
+        safety_controller: None,
+    });
+    Ok(())
 }
 
 /// Resolves `urdf` against `base_dir`, reads it, refuses xacro, parses it, checks that its

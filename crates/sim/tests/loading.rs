@@ -91,6 +91,7 @@ fn spec_for(urdf: &Path) -> WorldSpec {
         tool_link: "tip".into(),
         sensor_link: "arm".into(),
         package_paths: Vec::new(),
+        tool: None,
     })
 }
 
@@ -367,4 +368,49 @@ fn numbers_out_of_their_bounds_are_refused_before_rapier_sees_them() {
             "{field}: {err}"
         );
     }
+}
+
+#[test]
+fn a_mounted_tool_is_a_link_at_its_offset_that_collides_as_its_shape() {
+    use taskgram_sim::nalgebra::{Isometry3, Translation3, UnitQuaternion};
+    use taskgram_sim::{ShapeKind, ShapeSpec, ToolMountSpec};
+    // A 7 mm ball 4 cm beyond the bundled probe's tool point, turned 90° about x.
+    let mut spec = WorldSpec::ur5e_probe_over_table();
+    spec.robot.tool = Some(ToolMountSpec {
+        name: "ball".into(),
+        parent: "tcp".into(),
+        xyz: [0.0, 0.0, 0.04],
+        rpy: [std::f64::consts::FRAC_PI_2, 0.0, 0.0],
+        shape: Some(ShapeSpec::Sphere { radius: 0.007 }),
+        mass_kg: None,
+    });
+    spec.robot.tool_link = "ball".into();
+    let sim = Sim::new(&spec, Path::new(".")).expect("the tool mounts");
+    let tcp = sim.urdf_link_pose("tcp").expect("tcp");
+    let offset = Isometry3::from_parts(
+        Translation3::new(0.0, 0.0, 0.04),
+        UnitQuaternion::from_euler_angles(std::f64::consts::FRAC_PI_2, 0.0, 0.0),
+    );
+    let expected = tcp * offset;
+    let got = sim.tool_pose();
+    assert!(
+        (got.translation.vector - expected.translation.vector).norm() < 1e-6
+            && got.rotation.angle_to(&expected.rotation) < 1e-6,
+        "the tool at {got:?}, expected {expected:?}"
+    );
+    assert_eq!(sim.urdf_link_pose("ball"), Some(got));
+    // Its ball is a collider of the robot's, drawn as the recording draws the links.
+    let spheres: Vec<f64> = sim
+        .bodies()
+        .iter()
+        .flat_map(|b| b.shapes.iter())
+        .filter_map(|s| match s.shape {
+            ShapeKind::Sphere { radius } => Some(radius),
+            _ => None,
+        })
+        .collect();
+    assert!(
+        spheres.iter().any(|r| (r - 0.007).abs() < 1e-6),
+        "no 7 mm sphere among {spheres:?}"
+    );
 }

@@ -58,6 +58,7 @@ fn disagreements(name: &str) -> (usize, usize, Vec<String>) {
             tool_link: first_link.clone(),
             sensor_link: first_link,
             package_paths: Vec::new(),
+            tool: None,
         });
         spec.gravity = [0.0; 3];
         let sim = Sim::new(&spec, &dir).unwrap_or_else(|e| panic!("{name} loads: {e}"));
