@@ -157,6 +157,7 @@ fn bundled_suite_meets_every_point_and_a_sixth_of_the_traces(mut report: TestRep
             "tighten.task",
             "search.task",
             "glue.task",
+            "fig1.task",
             "compliant.task",
             "rigid.task",
             "follow.task",
