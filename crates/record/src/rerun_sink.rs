@@ -59,16 +59,23 @@ use crate::{
 /// Length of the force arrow per newton of force.
 pub const FORCE_ARROW_M_PER_N: f32 = 0.01;
 /// How often, in simulated seconds, the open strip of the tool's path is
-/// logged again, so that the viewer shows the path growing.
-pub const TOOL_PATH_EVERY_SECS: f64 = 0.1;
+/// logged again, so that the viewer shows the path growing. Each is a chunk of
+/// its own, which costs memory until the recording closes (see
+/// [`BATCH_SECS`]): at 0.1 s a 600 s run grew 21 KiB per simulated second.
+pub const TOOL_PATH_EVERY_SECS: f64 = 1.0;
 /// Points in one strip of the tool's path; a full strip is logged a last
 /// time and a new entity starts. Bounds the cost of re-logging the open strip.
 pub const TOOL_PATH_STRIP_POINTS: usize = 1000;
 /// Logged ticks buffered before they are sent column-wise.
-pub const BATCH_ROWS: usize = 1000;
+pub const BATCH_ROWS: usize = 10000;
 /// Simulated seconds buffered before they are sent column-wise, so that the
 /// viewer of a long run at a low logging rate still gets data regularly.
-pub const BATCH_SECS: f64 = 1.0;
+/// Every chunk costs memory for as long as the recording is open (rerun's
+/// encoder keeps an index entry per chunk for the file's footer): with 1 s
+/// batches a 300 s run held 70 MiB and grew 176 KiB per simulated second;
+/// with 10 s batches (and [`TOOL_PATH_EVERY_SECS`] at 1 s) it grows 21 KiB/s,
+/// with 60 s batches 9.5 KiB/s but a larger buffer (BENCHMARKS.md, "600 s").
+pub const BATCH_SECS: f64 = 10.0;
 /// The timeline of simulated time.
 pub const TIMELINE_SIM_TIME: &str = "sim_time";
 /// The timeline of control ticks.
