@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{assert_member_and_expected, run_scenario};
+use common::{assert_member_and_expected, run_scenario, tick_of};
 
 const FAMILY: &str = "preshape";
 
@@ -33,14 +33,7 @@ fn every_preshape_scenario_realizes_its_expected_trace_and_together_they_cover_t
 fn preshape_branches_interleave_in_time() {
     let (_, report) = run_scenario(FAMILY, "nominal");
     assert_member_and_expected("nominal", &report);
-    let at = |label: &str| {
-        report
-            .events
-            .iter()
-            .find(|e| e.label == label)
-            .unwrap_or_else(|| panic!("no {label} in {:?}", report.trace()))
-            .tick
-    };
+    let at = |label: &str| tick_of(&report, label);
     // Both servos start in the same tick, and the hand is open while the arm
     // is still on its way: the branches' events interleave.
     assert_eq!(at("C_approach"), at("C_open_hand"));

@@ -307,18 +307,10 @@ impl ObjectSpec {
     fn check_into(&self, p: &mut Problems) {
         p.check_each("position", &ObjectSpec::POSITION_M, &self.position, "m");
         p.check_each("rpy", &ObjectSpec::ANGLE_RAD, &self.rpy, "rad");
-        let size = ObjectSpec::SIZE_M;
         match &self.shape {
-            ShapeSpec::Box { size: s } => p.nested(&["shape", "box"], |p| {
-                p.check_each("size", &size, s, "m");
-            }),
-            ShapeSpec::Cylinder { radius, height } => p.nested(&["shape", "cylinder"], |p| {
-                p.check(&["radius"], &size, *radius, "m");
-                p.check(&["height"], &size, *height, "m");
-            }),
-            ShapeSpec::Sphere { radius } => p.nested(&["shape", "sphere"], |p| {
-                p.check(&["radius"], &size, *radius, "m");
-            }),
+            ShapeSpec::Box { .. } | ShapeSpec::Cylinder { .. } | ShapeSpec::Sphere { .. } => {
+                self.shape.check_solid_into(p);
+            }
             ShapeSpec::Mesh(mesh) => p.nested(&["shape", "mesh"], |p| {
                 p.check_each("scale", &MeshSpec::SCALE, &mesh.scale, "");
                 if self.movable && mesh.collision == Some(MeshCollision::Trimesh) {
@@ -376,6 +368,27 @@ pub enum ShapeSpec {
     },
     /// A mesh from a file, its origin at the object's `position` ([`MeshSpec`]).
     Mesh(MeshSpec),
+}
+
+impl ShapeSpec {
+    /// Checks a box's, cylinder's or sphere's sizes against [`ObjectSpec::SIZE_M`] at
+    /// `shape.KIND`; a mesh's checks depend on what holds it, so its owner makes them.
+    fn check_solid_into(&self, p: &mut Problems) {
+        let size = ObjectSpec::SIZE_M;
+        match self {
+            ShapeSpec::Box { size: s } => p.nested(&["shape", "box"], |p| {
+                p.check_each("size", &size, s, "m");
+            }),
+            ShapeSpec::Cylinder { radius, height } => p.nested(&["shape", "cylinder"], |p| {
+                p.check(&["radius"], &size, *radius, "m");
+                p.check(&["height"], &size, *height, "m");
+            }),
+            ShapeSpec::Sphere { radius } => p.nested(&["shape", "sphere"], |p| {
+                p.check(&["radius"], &size, *radius, "m");
+            }),
+            ShapeSpec::Mesh(_) => {}
+        }
+    }
 }
 
 /// The robot: which URDF, where it stands, how it starts, which links matter.
@@ -458,7 +471,6 @@ impl ToolMountSpec {
     fn check_into(&self, p: &mut Problems) {
         p.check_each("xyz", &ToolMountSpec::OFFSET_M, &self.xyz, "m");
         p.check_each("rpy", &ObjectSpec::ANGLE_RAD, &self.rpy, "rad");
-        let size = ObjectSpec::SIZE_M;
         match &self.shape {
             None => {
                 if self.mass_kg.is_some() {
@@ -469,18 +481,11 @@ impl ToolMountSpec {
                     });
                 }
             }
-            Some(ShapeSpec::Box { size: s }) => p.nested(&["shape", "box"], |p| {
-                p.check_each("size", &size, s, "m");
-            }),
-            Some(ShapeSpec::Cylinder { radius, height }) => {
-                p.nested(&["shape", "cylinder"], |p| {
-                    p.check(&["radius"], &size, *radius, "m");
-                    p.check(&["height"], &size, *height, "m");
-                });
-            }
-            Some(ShapeSpec::Sphere { radius }) => p.nested(&["shape", "sphere"], |p| {
-                p.check(&["radius"], &size, *radius, "m");
-            }),
+            Some(
+                shape @ (ShapeSpec::Box { .. }
+                | ShapeSpec::Cylinder { .. }
+                | ShapeSpec::Sphere { .. }),
+            ) => shape.check_solid_into(p),
             Some(ShapeSpec::Mesh(_)) => p.found.push(SpecProblem {
                 path: p.at(&["shape", "mesh"]),
                 message: "a mounted tool's `shape` is a box, a cylinder or a sphere; a tool \
