@@ -24,7 +24,8 @@ pub use end::EndKind;
 pub use interp::TraceEvent;
 pub use run::{Defect, NoRecorder, Run, RunEnd, RunOptions, RunReport, run, run_with_sim};
 pub use scenario::{LoadError, LoadOptions, Scenario};
-/// Rapier solver iterations per step when the scenario sets none.
-pub use taskgram_sim::DEFAULT_SOLVER_ITERATIONS;
 /// The simulated world a run steps; built by [`Scenario::build_sim`].
 pub use taskgram_sim::Sim;
+/// Rapier solver substeps per step, and constraint iterations per substep, when the scenario
+/// sets none.
+pub use taskgram_sim::{DEFAULT_ITERATIONS_PER_SUBSTEP, DEFAULT_SOLVER_ITERATIONS};

@@ -469,9 +469,12 @@ impl Sim {
                 joint.target_vel = qd[i];
                 joint.target_pos += qd[i] * dt;
             }
+            // `max`/`min`, not `clamp`: a state rapier has turned into non-numbers must reach
+            // rapier's next (guarded) step, not panic here.
             joint.target_pos = joint
                 .target_pos
-                .clamp(q[i] - MAX_SERVO_LEAD, q[i] + MAX_SERVO_LEAD);
+                .max(q[i] - MAX_SERVO_LEAD)
+                .min(q[i] + MAX_SERVO_LEAD);
             if let Some([lower, upper]) = joint.limits {
                 joint.target_pos = joint.target_pos.clamp(lower, upper);
             }

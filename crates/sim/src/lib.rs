@@ -76,11 +76,20 @@
 //! - Gravity compensation is on by default ([`Sim::set_gravity_compensation`]): the links
 //!   do not feel their weight, as if the controller fed the exact gravity torque forward. Objects
 //!   and payloads do feel gravity.
-//! - The solver runs [`DEFAULT_SOLVER_ITERATIONS`] substeps per 1 ms step with rapier's default
-//!   contact softness. Both were chosen by measurement: an admittance loop sliding the probe
-//!   along the table at 2 cm/s with a 15 N set-point reads 15.0 N with a standard deviation of
-//!   0.3 N and stays within ±5 %; 8 or 12 substeps, or softer contacts (10–30 Hz), were
-//!   noisier. Contacts between two dynamic bodies are stiffer than rapier's default
+//! - The solver takes [`DEFAULT_SOLVER_ITERATIONS`] substep per 1 ms step, with
+//!   [`DEFAULT_ITERATIONS_PER_SUBSTEP`] constraint iterations inside it, and rapier's default
+//!   contact softness (`[world] solver_iterations` and `iterations_per_substep` change them).
+//!   Chosen by measurement (BENCHMARKS.md § solver settings): rapier rebuilds the arm's
+//!   multibody mass matrix and its factors at every substep, which was most of a step at its
+//!   default of four substeps; one substep runs the paper's figure 1 with 2.4 times fewer
+//!   instructions and the seven-joint Panda's with 1.9 times fewer, and every bundled scenario
+//!   realizes the same trace as at four. The arm's 20 Hz servos and the contacts are resolved at
+//!   1 ms either way; more substeps make the servoed arm on a fixed table *stiffer* and its
+//!   force noisier (figure 1's admittance slide at a 10 N set-point, from 0.5 s in until it
+//!   nears the wall: standard deviation 0.045 N and peak-to-peak 0.22 N at one substep of
+//!   three iterations, 0.24 N and 1.34 N at four of one); softer contacts (10–30 Hz) were
+//!   noisier too.
+//!   Contacts between two dynamic bodies are stiffer than rapier's default
 //!   ([`DYNAMIC_CONTACT_FREQUENCY_HZ`]) so a 20 N grasp squeezes a light peg by under 0.5 mm
 //!   instead of 5 mm. Sleeping is off for every robot link and movable object.
 //! - Force control wants a gentle loop: the arm on a fixed table is stiff (the force builds at
@@ -147,7 +156,7 @@ pub use robot::{DEFAULT_MAX_VELOCITY, JOINT_ARMATURE};
 pub use sensing::{FingerContact, ObjectContact, ToolContact, Wrench};
 pub use sim::{DYNAMIC_CONTACT_FREQUENCY_HZ, Sim};
 pub use spec::{
-    DEFAULT_FRICTION, DEFAULT_SOLVER_ITERATIONS, InitialJoints, JointSpec, ObjectSpec, RobotSpec,
-    SensorSpec, ShapeSpec, SpecProblem, ToolMountSpec, UR5E_HOME_JOINTS, WorldSpec,
-    bundled_robots_dir,
+    DEFAULT_FRICTION, DEFAULT_ITERATIONS_PER_SUBSTEP, DEFAULT_SOLVER_ITERATIONS, InitialJoints,
+    JointSpec, ObjectSpec, RobotSpec, SensorSpec, ShapeSpec, SpecProblem, ToolMountSpec,
+    UR5E_HOME_JOINTS, WorldSpec, bundled_robots_dir,
 };

@@ -654,8 +654,15 @@ mod tests {
 
     /// The issue's `initial_joints = [0.0, -1.68, -1e308, …]`, with the range check of
     /// `initial_within_limits` bypassed: the configuration is set the way loading sets it.
+    /// At four substeps per step rapier panics in the first; at the default one it turns the
+    /// state into non-numbers instead, which a run reports as a divergence.
     fn arm_started_at_minus_1e308() -> Sim {
-        let spec = WorldSpec::ur5e_probe_over_table();
+        arm_started_at_minus_1e308_with(Some(4))
+    }
+
+    fn arm_started_at_minus_1e308_with(substeps: Option<usize>) -> Sim {
+        let mut spec = WorldSpec::ur5e_probe_over_table();
+        spec.solver_iterations = substeps;
         let mut sim = Sim::new(&spec, Path::new(".")).expect("the bundled world loads");
         let mut q = sim.joint_positions();
         q[2] = -1e308;
@@ -671,6 +678,21 @@ mod tests {
         let mut sim = arm_started_at_minus_1e308();
         let stepped = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| sim.step()));
         assert!(stepped.is_err(), "rapier no longer panics on this input");
+    }
+
+    #[test]
+    fn at_the_default_substeps_the_absurd_start_breaks_the_state_without_a_panic() {
+        // What reaches the next steps is not a number: the servo update must pass it on
+        // (a run's divergence check ends the run), not panic on it.
+        let mut sim = arm_started_at_minus_1e308_with(None);
+        for _ in 0..5 {
+            let _ = sim.try_step();
+        }
+        assert!(
+            sim.joint_positions().iter().any(|q| !q.is_finite()),
+            "the state stayed finite: {:?}",
+            sim.joint_positions()
+        );
     }
 
     #[test]

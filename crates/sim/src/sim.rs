@@ -20,7 +20,7 @@ use crate::error::{SimError, invalid};
 use crate::guard;
 use crate::robot::RobotModel;
 use crate::sensing::Sensors;
-use crate::spec::{DEFAULT_SOLVER_ITERATIONS, WorldSpec};
+use crate::spec::{DEFAULT_ITERATIONS_PER_SUBSTEP, DEFAULT_SOLVER_ITERATIONS, WorldSpec};
 use crate::world::ObjectEntry;
 
 /// Natural frequency of contacts between two dynamic bodies (fingers and a grasped peg), Hz.
@@ -73,6 +73,9 @@ impl Sim {
         world.gravity = vec_from_na(&Vector3::from(spec.gravity));
         world.integration_parameters.dt = f32_of(spec.dt_secs);
         world.integration_parameters.num_solver_iterations = iterations;
+        world.integration_parameters.num_internal_pgs_iterations = spec
+            .iterations_per_substep
+            .unwrap_or(DEFAULT_ITERATIONS_PER_SUBSTEP);
         // Rapier's contact springs scale with the bodies' masses; between two light dynamic
         // bodies (a 50 g finger and a 100 g peg) its default 30 Hz lets a 20 N grasp sink 5 mm
         // into the peg. 120 Hz keeps it under 0.5 mm; contacts with fixed bodies keep rapier's

@@ -23,9 +23,14 @@ pub struct WorldSpec {
     /// Gravity in the world frame. Default `[0, 0, -9.81]` (z up).
     #[serde(default = "default_gravity")]
     pub gravity: [f64; 3],
-    /// Solver iterations per step (rapier's substeps). Default: [`DEFAULT_SOLVER_ITERATIONS`].
+    /// Solver substeps per step (rapier's `num_solver_iterations`: each substep integrates the
+    /// bodies and rebuilds the arm's mass matrix). Default: [`DEFAULT_SOLVER_ITERATIONS`].
     #[serde(default)]
     pub solver_iterations: Option<usize>,
+    /// Constraint-solver iterations inside each substep (rapier's
+    /// `num_internal_pgs_iterations`). Default: [`DEFAULT_ITERATIONS_PER_SUBSTEP`].
+    #[serde(default)]
+    pub iterations_per_substep: Option<usize>,
     /// Named static or movable bodies: the table, a wall, a peg, ...
     #[serde(default)]
     pub objects: Vec<ObjectSpec>,
@@ -39,10 +44,19 @@ pub struct WorldSpec {
     pub sensor: SensorSpec,
 }
 
-/// Rapier's default of 4 substeps. Measured on a compliant slide at 15 N (see the crate docs),
-/// more substeps make the servoed arm on a fixed table *stiffer* and its force noisier
-/// (standard deviation 0.3 N at 4, 0.8 N at 8, 1.0 N at 12), and cost more.
-pub const DEFAULT_SOLVER_ITERATIONS: usize = 4;
+/// One substep per step (rapier's default is 4). Rapier rebuilds the arm's multibody mass
+/// matrix and its factors at every substep, the largest part of a step; one substep with
+/// [`DEFAULT_ITERATIONS_PER_SUBSTEP`] constraint iterations inside it runs the paper's figure 1
+/// with 2.4 times fewer instructions than 4 substeps of one iteration, and every bundled
+/// scenario realizes the same trace (BENCHMARKS.md § solver settings). More substeps also make
+/// the servoed arm on a fixed table *stiffer* and its force noisier (crate docs).
+pub const DEFAULT_SOLVER_ITERATIONS: usize = 1;
+
+/// Three constraint iterations in the one substep: with one, a peg pushed into its CAD hole
+/// (`scenarios/peg-in-hole/cad.toml`) stops short of its goal; with two, a nut held by 2 N·m of
+/// thread friction creeps 0.7° under a 0.4 N·m twist (0.3° at 4 substeps, 0.2° at three
+/// iterations).
+pub const DEFAULT_ITERATIONS_PER_SUBSTEP: usize = 3;
 
 fn default_dt_secs() -> f64 {
     0.001
@@ -108,7 +122,7 @@ impl WorldSpec {
     );
     /// Each component of gravity, m/s².
     pub const GRAVITY_MPS2: Bounds = Bounds::symmetric(100.0, "ten times the Earth's");
-    /// Solver iterations per step.
+    /// Solver substeps per step, and constraint iterations per substep.
     pub const SOLVER_ITERATIONS: std::ops::RangeInclusive<usize> = 1..=100;
 
     /// Every number of the world outside its bounds, with its place: the time step, gravity,
@@ -118,18 +132,19 @@ impl WorldSpec {
         let mut p = Problems::default();
         p.check(&["dt_secs"], &WorldSpec::DT_SECS, self.dt_secs, "s");
         p.check_each("gravity", &WorldSpec::GRAVITY_MPS2, &self.gravity, "m/s²");
-        if let Some(n) = self.solver_iterations
-            && !WorldSpec::SOLVER_ITERATIONS.contains(&n)
-        {
-            let r = WorldSpec::SOLVER_ITERATIONS;
-            p.found.push(SpecProblem {
-                path: p.at(&["solver_iterations"]),
-                message: format!(
-                    "`solver_iterations` must be from {} to {}, not {n}",
-                    r.start(),
-                    r.end()
-                ),
-            });
+        for (key, value) in [
+            ("solver_iterations", self.solver_iterations),
+            ("iterations_per_substep", self.iterations_per_substep),
+        ] {
+            if let Some(n) = value
+                && !WorldSpec::SOLVER_ITERATIONS.contains(&n)
+            {
+                let r = WorldSpec::SOLVER_ITERATIONS;
+                p.found.push(SpecProblem {
+                    path: p.at(&[key]),
+                    message: format!("`{key}` must be from {} to {}, not {n}", r.start(), r.end()),
+                });
+            }
         }
         for (i, o) in self.objects.iter().enumerate() {
             p.nested(&["objects", &i.to_string()], |p| o.check_into(p));
@@ -502,6 +517,7 @@ impl WorldSpec {
             dt_secs: default_dt_secs(),
             gravity: default_gravity(),
             solver_iterations: None,
+            iterations_per_substep: None,
             objects: Vec::new(),
             fixtures: Vec::new(),
             robot,

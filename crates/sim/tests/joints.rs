@@ -31,13 +31,22 @@ fn cap(limits_rad: Option<[f64; 2]>) -> Sim {
     Sim::new(&spec, Path::new(".")).expect("loads")
 }
 
-/// Twists the cap about world z with `torque_nm` for `steps` steps.
-fn twist(sim: &mut Sim, torque_nm: f64, steps: usize) {
+/// Twists the cap about world z with `torque_nm` for `steps` steps, and returns how far it
+/// turned, unwrapped (the joint's angle is read in (−π, π], and a cap twisted above its
+/// friction spins many turns).
+fn twist(sim: &mut Sim, torque_nm: f64, steps: usize) -> f64 {
+    let mut turned = 0.0;
+    let mut last = angle(sim);
     for _ in 0..steps {
         sim.apply_object_torque("cap", Vector3::new(0.0, 0.0, torque_nm))
             .expect("the cap is there");
         sim.step();
+        let now = angle(sim);
+        let step = now - last;
+        turned += step - std::f64::consts::TAU * (step / std::f64::consts::TAU).round();
+        last = now;
     }
+    turned
 }
 
 fn angle(sim: &Sim) -> f64 {
@@ -60,20 +69,14 @@ fn a_torque_below_the_joints_friction_does_not_turn_it() {
 #[test]
 fn a_torque_above_the_friction_turns_it_both_ways() {
     let mut sim = cap(None);
-    twist(&mut sim, 0.06, 300);
-    let turned = angle(&sim);
+    let turned = twist(&mut sim, 0.06, 300);
     assert!(turned > 0.05, "turned {turned} rad");
     // Stops within a few steps once the twist ends: the friction brakes it.
     twist(&mut sim, 0.0, 100);
-    let rest = angle(&sim);
-    twist(&mut sim, 0.0, 200);
-    assert!((angle(&sim) - rest).abs() < 1e-4);
-    twist(&mut sim, -0.08, 300);
-    assert!(
-        angle(&sim) < rest - 0.05,
-        "turned back to {} rad",
-        angle(&sim)
-    );
+    let coasted = twist(&mut sim, 0.0, 200);
+    assert!(coasted.abs() < 1e-4, "coasted {coasted} rad");
+    let back = twist(&mut sim, -0.08, 300);
+    assert!(back < -0.05, "turned back by {back} rad");
 }
 
 #[test]

@@ -6,7 +6,9 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use taskgram_exec::run::StatSample;
-use taskgram_exec::{DEFAULT_SOLVER_ITERATIONS, NoRecorder, RunReport, Scenario};
+use taskgram_exec::{
+    DEFAULT_ITERATIONS_PER_SUBSTEP, DEFAULT_SOLVER_ITERATIONS, NoRecorder, RunReport, Scenario,
+};
 
 use super::table::Table;
 use super::{
@@ -134,16 +136,20 @@ pub(super) fn section(
     }
     writeln!(
         out,
-        "\n## solver: real-time factor and contact quality by solver iterations ({}, dt = {} s, no recording, {rounds} alternating rounds)\n",
+        "\n## solver: real-time factor and contact quality by solver substeps ({}, dt = {} s, {} iterations per substep, no recording, {rounds} alternating rounds)\n",
         base.path.display(),
-        base.file.world.dt_secs
+        base.file.world.dt_secs,
+        base.file
+            .world
+            .iterations_per_substep
+            .unwrap_or(DEFAULT_ITERATIONS_PER_SUBSTEP)
     )
     .map_err(write_error)?;
     let slide_fz_mean = format!("C_{SLIDE_TASK} fz mean N");
     let mut table = Table::start(
         out,
         &[
-            "solver iterations",
+            "substeps (`solver_iterations`)",
             "trace",
             "expected",
             "sim s",
