@@ -1,7 +1,7 @@
 //! Data-driven: every program under `tests/data/programs/` beside snapshots
 //! of what `taskgram traces` and `taskgram analyse --format json` print (and
 //! `taskgram verify`, for a program with properties).
-//! Update with `INSTA_UPDATE=always cargo test -p taskgram --test programs`
+//! Update with `INSTA_UPDATE=always cargo test -p taskgram --test integration programs::`
 //! and review the diff.
 
 use std::path::Path;
