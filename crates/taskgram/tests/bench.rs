@@ -41,9 +41,9 @@ fn bench_quick_prints_every_table() {
         stdout.contains("`--mcap --rrd --log-every 1` |"),
         "{stdout}"
     );
-    // solver: the default setting meets the expected trace.
+    // solver: the default setting (one substep) meets the expected trace.
     assert!(
-        stdout.contains("| 4 (default) | C_P G_P C_Q G_Q C_R G_R | met |"),
+        stdout.contains("| 1 (default) | C_P G_P C_Q G_Q C_R G_R | met |"),
         "{stdout}"
     );
     // analysis: the generated programs and the bundled recursive program's long traces.

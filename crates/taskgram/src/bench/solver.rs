@@ -74,7 +74,11 @@ pub(super) fn section(
     progress: &mut dyn Write,
 ) -> Result<(), InputError> {
     let base = load(&cfg.scenario)?;
-    let iterations: &[usize] = if cfg.quick { &[4] } else { &[1, 2, 4, 8, 12] };
+    let iterations: &[usize] = if cfg.quick {
+        &[DEFAULT_SOLVER_ITERATIONS]
+    } else {
+        &[1, 2, 4, 8, 12]
+    };
     let rounds = if cfg.quick { 1 } else { 3 };
     let mut scenarios = Vec::new();
     for &n in iterations {
