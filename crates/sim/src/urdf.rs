@@ -331,6 +331,36 @@ fn check_tree(path: &Path, robot: &Robot) -> Result<(), SimError> {
             }
         }
     }
+    // parry asserts that a box's, cylinder's, capsule's or sphere's sizes are not negative (a
+    // panic inside the converter); a zero or non-finite size is no solid either.
+    for link in &robot.links {
+        for c in &link.collision {
+            let sizes: Vec<(&str, f64)> = match &c.geometry {
+                Geometry::Box { size } => vec![
+                    ("box size", size[0]),
+                    ("box size", size[1]),
+                    ("box size", size[2]),
+                ],
+                Geometry::Cylinder { radius, length } => {
+                    vec![("cylinder radius", *radius), ("cylinder length", *length)]
+                }
+                Geometry::Capsule { radius, length } => {
+                    vec![("capsule radius", *radius), ("capsule length", *length)]
+                }
+                Geometry::Sphere { radius } => vec![("sphere radius", *radius)],
+                Geometry::Mesh { .. } => Vec::new(),
+            };
+            if let Some((what, v)) = sizes
+                .into_iter()
+                .find(|(_, v)| !(v.is_finite() && *v > 0.0))
+            {
+                return Err(invalid(
+                    format!("link `{}`", link.name),
+                    format!("collision {what} must be a positive finite number of metres, not {v}"),
+                ));
+            }
+        }
+    }
     Ok(())
 }
 
