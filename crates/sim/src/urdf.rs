@@ -332,7 +332,7 @@ fn check_tree(path: &Path, robot: &Robot) -> Result<(), SimError> {
         }
     }
     // parry asserts that a box's, cylinder's, capsule's or sphere's sizes are not negative (a
-    // panic inside the converter); a zero or non-finite size is no solid either.
+    // panic inside the converter), `-0` included; a non-finite size is no solid either.
     for link in &robot.links {
         for c in &link.collision {
             let sizes: Vec<(&str, f64)> = match &c.geometry {
@@ -352,11 +352,13 @@ fn check_tree(path: &Path, robot: &Robot) -> Result<(), SimError> {
             };
             if let Some((what, v)) = sizes
                 .into_iter()
-                .find(|(_, v)| !(v.is_finite() && *v > 0.0))
+                .find(|(_, v)| !(v.is_finite() && v.is_sign_positive()))
             {
                 return Err(invalid(
                     format!("link `{}`", link.name),
-                    format!("collision {what} must be a positive finite number of metres, not {v}"),
+                    format!(
+                        "collision {what} must be a finite number of metres, not negative: {v}"
+                    ),
                 ));
             }
         }
