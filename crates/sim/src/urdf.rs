@@ -201,6 +201,7 @@ pub(crate) fn parse(
         message: e.to_string(),
     })?;
     check_tree(&path, &robot)?;
+    check_collision_sizes(&path, &robot)?;
 
     let search = search_path(&path, base_dir, package_paths);
     let urdf_dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
@@ -331,8 +332,12 @@ fn check_tree(path: &Path, robot: &Robot) -> Result<(), SimError> {
             }
         }
     }
-    // parry asserts that a box's, cylinder's, capsule's or sphere's sizes are not negative (a
-    // panic inside the converter), `-0` included; a non-finite size is no solid either.
+    Ok(())
+}
+
+/// parry asserts that a box's, cylinder's, capsule's or sphere's sizes are not negative (a
+/// panic inside the converter), `-0` included; a non-finite size is no solid either.
+fn check_collision_sizes(path: &Path, robot: &Robot) -> Result<(), SimError> {
     for link in &robot.links {
         for c in &link.collision {
             let sizes: Vec<(&str, f64)> = match &c.geometry {
@@ -354,12 +359,13 @@ fn check_tree(path: &Path, robot: &Robot) -> Result<(), SimError> {
                 .into_iter()
                 .find(|(_, v)| !(v.is_finite() && v.is_sign_positive()))
             {
-                return Err(invalid(
-                    format!("link `{}`", link.name),
-                    format!(
+                return Err(SimError::UrdfInvalid {
+                    path: path.to_path_buf(),
+                    element: format!("link `{}`", link.name),
+                    message: format!(
                         "collision {what} must be a finite number of metres, not negative: {v}"
                     ),
-                ));
+                });
             }
         }
     }
