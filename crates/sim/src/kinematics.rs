@@ -63,10 +63,18 @@ pub const DLS_MANIPULABILITY_THRESHOLD: f64 = 2e-3;
 /// the manipulability `sqrt(det(J Jᵀ))` (cheaper than an SVD every millisecond), so the motion
 /// there slows down instead of exploding.
 pub fn damped_least_squares(jacobian: &DMatrix<f64>, twist: &Vector6<f64>) -> DVector<f64> {
-    let jjt: Matrix6<f64> = (jacobian * jacobian.transpose())
-        .fixed_view::<6, 6>(0, 0)
-        .into_owned();
-    let manipulability = jjt.determinant().max(0.0).sqrt();
+    // J Jᵀ summed column by column into a fixed 6 × 6: no heap matrix in the 1 kHz loop.
+    let mut jjt = Matrix6::zeros();
+    for c in 0..jacobian.ncols() {
+        let column: Vector6<f64> = jacobian.fixed_view::<6, 1>(0, c).into_owned();
+        jjt.syger(1.0, &column, &column, 1.0);
+    }
+    jjt.fill_upper_triangle_with_lower_triangle();
+    // sqrt(det(J Jᵀ)) is the product of its Cholesky factor's diagonal; a J Jᵀ too near
+    // singular to factor has none (0).
+    let manipulability = jjt
+        .cholesky()
+        .map_or(0.0, |c| c.l_dirty().diagonal().product());
     let ramp = (1.0 - manipulability / DLS_MANIPULABILITY_THRESHOLD).max(0.0);
     let lambda2 = DLS_DAMPING_MIN.powi(2) + (ramp * DLS_DAMPING_MAX).powi(2);
     let damped = jjt + Matrix6::identity() * lambda2;
@@ -74,7 +82,7 @@ pub fn damped_least_squares(jacobian: &DMatrix<f64>, twist: &Vector6<f64>) -> DV
     let y = damped
         .cholesky()
         .map_or_else(Vector6::zeros, |c| c.solve(twist));
-    jacobian.transpose() * y
+    jacobian.tr_mul(&y)
 }
 
 /// Singular values at or below this count as zero: for the rank of a task's rows and for the
@@ -238,6 +246,22 @@ mod tests {
     }
 
     /// A 6 × 5 Jacobian (five joints, six task rows) of full column rank.
+    #[test]
+    fn at_a_singularity_dls_takes_the_full_damping_and_never_moves_along_the_lost_direction() {
+        // Rank 5: no joint moves the tool about z.
+        let jacobian =
+            DMatrix::<f64>::from_fn(6, 6, |r, c| if r == c && r < 5 { 1.0 } else { 0.0 });
+        let about_z = damped_least_squares(&jacobian, &Vector6::new(0.0, 0.0, 0.0, 0.0, 0.0, 1.0));
+        assert_eq!(about_z.amax(), 0.0, "{about_z}");
+        // Manipulability 0: λ² = λ_min² + λ_max², so a unit twist along x gives 1 / (1 + λ²).
+        let along_x = damped_least_squares(&jacobian, &Vector6::new(1.0, 0.0, 0.0, 0.0, 0.0, 0.0));
+        let lambda2 = DLS_DAMPING_MIN.powi(2) + DLS_DAMPING_MAX.powi(2);
+        assert!(
+            (along_x[0] - 1.0 / (1.0 + lambda2)).abs() < 1e-12,
+            "{along_x}"
+        );
+    }
+
     fn five_joint_jacobian() -> DMatrix<f64> {
         DMatrix::<f64>::from_fn(6, 5, |r, c| {
             let (r, c) = (r as f64, c as f64);

@@ -6,7 +6,7 @@
 //! Joint vectors everywhere follow [`Sim::joint_names`]: the URDF's revolute, continuous and
 //! prismatic joints in file order.
 
-use std::collections::{BTreeMap, HashMap, HashSet};
+use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 
 use nalgebra::{DMatrix, Isometry3, Vector3};
@@ -106,7 +106,6 @@ pub(crate) struct RobotModel {
     pub(crate) sensor_from_tool: Option<Isometry3<f64>>,
     /// Colliders on the tool side of the sensor, in a fixed order.
     pub(crate) tool_colliders: Vec<ColliderHandle>,
-    pub(crate) tool_collider_set: HashSet<ColliderHandle>,
     pub(crate) robot_bodies: Vec<RigidBodyHandle>,
 }
 
@@ -321,7 +320,6 @@ impl RobotModel {
             tool,
             sensor,
             sensor_from_tool,
-            tool_collider_set: tool_colliders.iter().copied().collect(),
             tool_colliders,
             robot_bodies,
         })

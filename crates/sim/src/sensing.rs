@@ -1,7 +1,7 @@
 //! What the wrist force/torque sensor and the fingers feel, read each step from the contact
 //! impulses rapier applied, and the sensor's imperfections (filter, noise, bias).
 
-use std::collections::{BTreeMap, HashSet};
+use std::collections::BTreeMap;
 
 use nalgebra::{Isometry3, Vector3, Vector6};
 use rapier3d::geometry::ColliderHandle;
@@ -132,6 +132,13 @@ impl SensorModel {
         };
         self.filtered = Some(filtered);
         let mut out = filtered;
+        if self.noise_std == [0.0; 2] {
+            // No noise on either axis: no sequence to keep in step, and no draws to pay for.
+            for (o, b) in out.iter_mut().zip(self.bias) {
+                *o += b;
+            }
+            return out;
+        }
         for i in 0..6 {
             let std = self.noise_std[i / 3];
             // Draw even when std is 0 so that turning noise on for forces only does not
@@ -214,15 +221,10 @@ impl Sim {
         let ours = self.object_collider(object)?;
         let inv_dt = 1.0 / self.dt_secs;
         let mut per_other: BTreeMap<&str, f64> = BTreeMap::new();
-        for_each_contact(
-            &self.world,
-            ours,
-            &HashSet::new(),
-            |other, _, normal_impulse, _, _| {
-                let name = self.collider_names.get(&other).map_or("?", String::as_str);
-                *per_other.entry(name).or_insert(0.0) += normal_impulse * inv_dt;
-            },
-        );
+        for_each_contact(&self.world, ours, &[], |other, _, normal_impulse, _, _| {
+            let name = self.collider_names.get(&other).map_or("?", String::as_str);
+            *per_other.entry(name).or_insert(0.0) += normal_impulse * inv_dt;
+        });
         Ok(per_other
             .into_iter()
             .filter(|(_, f)| *f > 0.0)
@@ -259,7 +261,7 @@ impl Sim {
             for_each_contact(
                 &self.world,
                 tool,
-                &self.robot.tool_collider_set,
+                &self.robot.tool_colliders,
                 |other, impulse_on_tool, normal_impulse, normal_into_tool, point| {
                     let f = impulse_on_tool * inv_dt;
                     force += f;
@@ -300,11 +302,11 @@ impl Sim {
             let Some(rb) = self.world.bodies.get(joint.child_body) else {
                 continue;
             };
-            let own: HashSet<ColliderHandle> = rb.colliders().iter().copied().collect();
+            let own = rb.colliders();
             let mut per_object: BTreeMap<&str, f64> = BTreeMap::new();
-            // The body's collider list, not the set: sums in a fixed order stay bit-identical.
-            for &c in rb.colliders() {
-                for_each_contact(&self.world, c, &own, |other, _, normal_impulse, _, _| {
+            // The body's collider list, in its fixed order: sums stay bit-identical.
+            for &c in own {
+                for_each_contact(&self.world, c, own, |other, _, normal_impulse, _, _| {
                     let name = self.collider_names.get(&other).map_or("?", String::as_str);
                     *per_object.entry(name).or_insert(0.0) += normal_impulse * inv_dt;
                 });
@@ -330,7 +332,7 @@ impl Sim {
 fn for_each_contact(
     world: &PhysicsWorld,
     ours: ColliderHandle,
-    exclude: &HashSet<ColliderHandle>,
+    exclude: &[ColliderHandle],
     mut f: impl FnMut(ColliderHandle, Vector3<f64>, f64, Vector3<f64>, Vector3<f64>),
 ) {
     for pair in world.narrow_phase.contact_pairs_with(ours) {
@@ -401,6 +403,18 @@ mod tests {
             y = model.measure(Vector6::repeat(1.0));
         }
         assert!((y[0] - 0.632).abs() < 0.02, "{}", y[0]);
+    }
+
+    #[test]
+    fn without_noise_the_reading_is_the_filtered_truth_plus_the_bias() {
+        let spec = SensorSpec {
+            bias: [0.5, -1.0, 2.0, 0.01, -0.02, 0.03],
+            ..SensorSpec::default()
+        };
+        let mut model = SensorModel::new(&spec, 0.001);
+        let truth = Vector6::new(1.0, 2.0, 3.0, 0.1, 0.2, 0.3);
+        let reading = model.measure(truth);
+        assert_eq!(reading, truth + Vector6::from(spec.bias));
     }
 
     #[test]
