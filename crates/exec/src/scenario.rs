@@ -549,6 +549,11 @@ impl Scenario {
                 (p, "E0423", e.to_string())
             }
             SimError::DuplicateObject { object } => (place(object), "E0411", e.to_string()),
+            SimError::Srdf { .. } => (
+                vec!["world".into(), "robot".into(), "srdf".into()],
+                "E0420",
+                format!("cannot use the robot's SRDF: {e}"),
+            ),
             SimError::InvalidSpec {
                 field,
                 message: detail,

@@ -56,6 +56,19 @@ pub enum SimError {
         /// What is wrong with it.
         message: String,
     },
+    /// The robot's SRDF (`[world.robot] srdf`) cannot be read, is not well-formed, or names a
+    /// link the URDF does not have.
+    #[error("{}:{line}:{column}: {message}", path.display())]
+    Srdf {
+        /// The SRDF file, as resolved.
+        path: PathBuf,
+        /// 1-based line of the element at fault (0 when the file cannot be read).
+        line: u32,
+        /// 1-based column of it.
+        column: u32,
+        /// What is wrong.
+        message: String,
+    },
     /// A `<mesh filename=...>` of a link's `<collision>` names a file that does not exist.
     #[error(
         "{}: link `{link_name}`: mesh `{uri}` not found at {} (searched: {searched})",

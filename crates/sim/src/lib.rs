@@ -137,6 +137,7 @@ mod robot;
 mod sensing;
 mod sim;
 mod spec;
+pub mod srdf;
 mod urdf;
 mod world;
 

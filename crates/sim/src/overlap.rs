@@ -1,5 +1,6 @@
 //! The start configuration checked before the run: no two robot links that are not joined by
-//! a joint overlap, and no link overlaps a world object.
+//! a joint (nor disabled by the robot's SRDF, [`crate::srdf`]) overlap, and no link overlaps a
+//! world object.
 //!
 //! Rapier would resolve such an overlap at the first step with a contact impulse (a
 //! kilonewton on the UR5e's forearm folded into its base), which a user then sees as a
@@ -84,6 +85,10 @@ impl Sim {
     /// How deep colliders `a` and `b` interpenetrate, if deeper than the tolerance.
     fn penetration(&self, a: ColliderHandle, b: ColliderHandle) -> Option<f64> {
         let (ca, cb) = (self.world.colliders.get(a)?, self.world.colliders.get(b)?);
+        // A pair the SRDF disables never touches in the run either.
+        if !ca.collision_groups().test(cb.collision_groups()) {
+            return None;
+        }
         let contact = query::contact(ca.position(), ca.shape(), cb.position(), cb.shape(), 0.0)
             .ok()
             .flatten()?;

@@ -21,6 +21,7 @@ use crate::guard;
 use crate::robot::RobotModel;
 use crate::sensing::Sensors;
 use crate::spec::{DEFAULT_ITERATIONS_PER_SUBSTEP, DEFAULT_SOLVER_ITERATIONS, WorldSpec};
+use crate::srdf;
 use crate::world::ObjectEntry;
 
 /// Natural frequency of contacts between two dynamic bodies (fingers and a grasped peg), Hz.
@@ -92,6 +93,11 @@ impl Sim {
         world.integration_parameters.contact_recycling = false;
         let mut collider_names = HashMap::new();
         let robot = RobotModel::load(&mut world, spec, base_dir, &mut collider_names)?;
+        if let Some(srdf) = &spec.robot.srdf {
+            let (path, pairs) = srdf::read(srdf, base_dir)?;
+            let links = robot.link_frames.iter().map(|(n, _)| n.as_str()).collect();
+            srdf::apply(&mut world, &path, &pairs, &collider_names, &links)?;
+        }
         let joint_count = robot.joints.len();
         let posture = match &spec.robot.posture {
             Some(p) if p.len() != joint_count => {

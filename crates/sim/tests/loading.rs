@@ -91,6 +91,7 @@ fn spec_for(urdf: &Path) -> WorldSpec {
         tool_link: "tip".into(),
         sensor_link: "arm".into(),
         package_paths: Vec::new(),
+        srdf: None,
         tool: None,
     })
 }

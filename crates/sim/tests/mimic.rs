@@ -23,6 +23,7 @@ fn panda(initial: &[(&str, f64)]) -> Sim {
         tool_link: "panda_hand_tcp".into(),
         sensor_link: "panda_hand".into(),
         package_paths: Vec::new(),
+        srdf: None,
         tool: None,
     });
     Sim::new(&spec, &dir).expect("the Panda loads")
@@ -100,6 +101,7 @@ fn mimic_arm(dir: &Path, leader: &str, multiplier: f64, offset: f64) -> Result<S
         tool_link: "b".into(),
         sensor_link: "a".into(),
         package_paths: Vec::new(),
+        srdf: None,
         tool: None,
     });
     spec.gravity = [0.0, 0.0, -9.81];

@@ -58,6 +58,7 @@ fn disagreements(name: &str) -> (usize, usize, Vec<String>) {
             tool_link: first_link.clone(),
             sensor_link: first_link,
             package_paths: Vec::new(),
+            srdf: None,
             tool: None,
         });
         spec.gravity = [0.0; 3];

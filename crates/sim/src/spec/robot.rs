@@ -47,6 +47,11 @@ pub struct RobotSpec {
     /// (what a `--package-path` option feeds). Relative ones are resolved against `base_dir`.
     #[serde(default)]
     pub package_paths: Vec<PathBuf>,
+    /// The robot's SRDF (MoveIt's semantic description, e.g. the vendor's `panda.srdf`); relative
+    /// paths are resolved as `urdf` is. Its `<disable_collisions>` link pairs are never tested
+    /// for contact (`crate::srdf`). Default none: every pair of links not joined by a joint is.
+    #[serde(default)]
+    pub srdf: Option<PathBuf>,
     /// A tool mounted on one of the URDF's links, the vendor's file left as it is: a probe
     /// tip on a flange, a TCP at a jaw's tip. Default: none.
     #[serde(default)]
@@ -224,6 +229,7 @@ impl RobotSpec {
             tool_link: "tcp".into(),
             sensor_link: "ft_sensor".into(),
             package_paths: Vec::new(),
+            srdf: None,
             tool: None,
         }
     }
