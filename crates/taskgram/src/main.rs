@@ -226,12 +226,15 @@ Exit status: 0; 2 for a code taskgram does not have (with the closest codes)."
     #[command(after_help = test::MERGE_HELP)]
     Merge(test::MergeArgs),
     /// Measure, side by side in one run: the executor's tick against the bare physics step,
-    /// recording on against off, the real-time factor by solver iterations, analysis scaling
-    /// and peak memory (the figures of BENCHMARKS.md). Build with --release.
+    /// recording on against off, the vendor arms (the Panda against its setting before issue
+    /// 19), the real-time factor by solver iterations, analysis scaling and peak memory (the
+    /// figures of BENCHMARKS.md), then the figures with targets in one table. Build with
+    /// --release.
     #[command(
         after_help = "Run from the repository root:\n  cargo run --release -p taskgram -- bench\n  \
 taskgram bench --only tick --only analysis\n\n\
-Sections: tick, record, solver, analysis, memory. Tables go to stdout, progress to stderr."
+Sections: tick, record, arms, solver, analysis, memory. Tables go to stdout, progress to \
+stderr; the last table, `## targets`, lists each figure with its goal and whether it was met."
     )]
     Bench {
         /// The figure-1 scenario: its world, its program and its compliant slide `R`.
@@ -240,7 +243,7 @@ Sections: tick, record, solver, analysis, memory. Tables go to stdout, progress 
         /// Where to look for the bundled programs (`.task`, searched recursively).
         #[arg(long, default_value = "scenarios")]
         programs: PathBuf,
-        /// Run only this section (repeatable): tick, record, solver, analysis, memory.
+        /// Run only this section (repeatable): tick, record, arms, solver, analysis, memory.
         #[arg(long, value_name = "SECTION")]
         only: Vec<String>,
         /// Small sizes and single runs: checks the suite works; the figures mean little.

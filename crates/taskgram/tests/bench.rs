@@ -24,6 +24,8 @@ fn bench_quick_prints_every_table() {
         "## analysis: `check` on long traces",
         "## analysis: the paper's program",
         "## memory:",
+        "## arms:",
+        "## targets:",
     ] {
         assert!(stdout.contains(header), "no `{header}` in:\n{stdout}");
     }
@@ -41,6 +43,18 @@ fn bench_quick_prints_every_table() {
         stdout.contains("`--mcap --rrd --log-every 1` |"),
         "{stdout}"
     );
+    // arms: the Panda now and before issue 19, the xArm7 and the UR5 each reach the success
+    // trace; the targets table has a row for each figure with a target.
+    for arm in [
+        "| Panda | before issue 19: meshes, 4 × 1 iterations, no SRDF | C_P G_P C_Q G_Q C_R G_R | met |",
+        "| Panda | as bundled | C_P G_P C_Q G_Q C_R G_R | met |",
+        "| xArm7 | as bundled | C_P G_P C_Q G_Q C_R G_R | met |",
+        "| UR5 | as bundled | C_P G_P C_Q G_Q C_R G_R | met |",
+    ] {
+        assert!(stdout.contains(arm), "no `{arm}` in:\n{stdout}");
+    }
+    let targets = stdout.split("## targets:").nth(1).unwrap_or("");
+    assert_eq!(targets.matches("(issue 1").count(), 5, "{targets}");
     // solver: the default setting (one substep) meets the expected trace.
     assert!(
         stdout.contains("| 1 (default) | C_P G_P C_Q G_Q C_R G_R | met |"),

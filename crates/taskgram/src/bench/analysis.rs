@@ -8,7 +8,7 @@ use std::path::Path;
 use taskgram_traces::{Checker, Label, Language, Membership, analyse_source, check};
 
 use super::table::Table;
-use super::{BenchConfig, bundled_files, time_median, write_error};
+use super::{BenchConfig, Target, bundled_files, time_median, write_error};
 use crate::commands::{traces, verify};
 use crate::{Format, InputError};
 
@@ -51,11 +51,12 @@ pub(super) fn section(
     cfg: &BenchConfig,
     out: &mut dyn Write,
     progress: &mut dyn Write,
-) -> Result<(), InputError> {
+) -> Result<Vec<Target>, InputError> {
     let reps = if cfg.quick { 3 } else { 11 };
     generated_programs(cfg, reps, out, progress)?;
     paper_processes(cfg, reps, out, progress)?;
-    bundled_long_traces(cfg, reps, out, progress)
+    bundled_long_traces(cfg, reps, out, progress)?;
+    Ok(Vec::new())
 }
 
 /// `taskgram verify` (ten properties) and `taskgram traces` of the paper's program, each as

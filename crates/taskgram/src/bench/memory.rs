@@ -10,7 +10,7 @@ use taskgram_exec::{NoRecorder, Scenario};
 use super::record::VARIANTS;
 use super::table::Table;
 use super::{
-    BenchConfig, edit_scenario, load, other, scratch_dir, table_mut, timed_run, write_error,
+    BenchConfig, Target, edit_scenario, load, other, scratch_dir, table_mut, timed_run, write_error,
 };
 use crate::commands::run as run_cmd;
 use crate::{Format, InputError};
@@ -122,7 +122,7 @@ pub(super) fn section(
     cfg: &BenchConfig,
     out: &mut dyn Write,
     progress: &mut dyn Write,
-) -> Result<(), InputError> {
+) -> Result<Vec<Target>, InputError> {
     let secs = if cfg.quick { 2.0 } else { 60.0 };
     let exe = std::env::current_exe().map_err(other)?;
     let dir = scratch_dir()?;
@@ -187,5 +187,5 @@ pub(super) fn section(
         ])?;
     }
     let _ = std::fs::remove_dir_all(&dir);
-    Ok(())
+    Ok(Vec::new())
 }

@@ -4,12 +4,17 @@
 //! - [`tick`]: the bare rapier step of the figure-1 world against `Sim::step` (servo update,
 //!   kinematics, sensing) and against the executor's whole tick, timed inside every real tick.
 //! - [`record`]: the whole run with MCAP and rerun recording off and on, alternating runs.
+//! - [`arms`]: the figure-1 task on the vendor arms, and the Panda against its setting before
+//!   issue 19, alternating whole runs.
 //! - [`solver`]: the real-time factor at the scenario's step for several solver iteration
 //!   counts, with the contact quality during C_R (normal force mean and noise).
 //! - [`analysis`]: the `traces` summary and `check` on generated programs of growing size, and
 //!   `check` on traces of 100, 1,000 and 10,000 events of the bundled recursive programs.
 //! - [`memory`]: the peak resident memory of a 60-simulated-second run of the figure-1 world
 //!   with and without recording, each in a child process.
+//!
+//! The figures issues 18 and 19 set targets for are gathered at the end in one table,
+//! `## targets`, each with the goal and whether this run met it.
 //!
 //! The sections edit scenarios as TOML tables ([`edit_scenario`]), never as lines of text. The
 //! hooks they time the simulator with (`Sim::begin_step`, `Run::tick_with`, ...) exist only with
@@ -18,6 +23,7 @@
 //! Wall-clock time is measured here only; nothing the runs compute depends on it.
 
 mod analysis;
+mod arms;
 mod memory;
 mod record;
 mod solver;
@@ -38,7 +44,7 @@ pub use analysis::walk_trace;
 pub use memory::memory_child;
 
 /// The sections, in the order they run.
-pub const SECTIONS: [&str; 5] = ["tick", "record", "solver", "analysis", "memory"];
+pub const SECTIONS: [&str; 6] = ["tick", "record", "arms", "solver", "analysis", "memory"];
 
 /// What `taskgram bench` was asked to measure.
 #[derive(Debug, Clone)]
@@ -56,8 +62,17 @@ pub struct BenchConfig {
 /// The task of figure 1 whose ticks the `tick` section measures (the compliant slide).
 const SLIDE_TASK: &str = "R";
 
-/// A section: measures, writes its tables to `out` and its progress to `progress`.
-type Section = fn(&BenchConfig, &mut dyn Write, &mut dyn Write) -> Result<(), InputError>;
+/// A figure with a target, as a section measured it.
+struct Target {
+    what: String,
+    measured: String,
+    goal: &'static str,
+    met: bool,
+}
+
+/// A section: measures, writes its tables to `out` and its progress to `progress`, and returns
+/// the figures it measured that have targets.
+type Section = fn(&BenchConfig, &mut dyn Write, &mut dyn Write) -> Result<Vec<Target>, InputError>;
 
 /// Runs the suite, tables to `out`, progress to `progress`.
 pub fn run(
@@ -88,17 +103,35 @@ pub fn run(
         load_average()
     )
     .map_err(write_error)?;
-    let sections: [(&str, Section); 5] = [
+    let sections: [(&str, Section); 6] = [
         ("tick", tick::section),
         ("record", record::section),
+        ("arms", arms::section),
         ("solver", solver::section),
         ("analysis", analysis::section),
         ("memory", memory::section),
     ];
+    let mut targets = Vec::new();
     for (name, section) in sections {
         if wanted(name) {
-            section(cfg, out, progress)?;
+            targets.extend(section(cfg, out, progress)?);
             out.flush().map_err(write_error)?;
+        }
+    }
+    if !targets.is_empty() {
+        writeln!(
+            out,
+            "\n## targets: what this run measured against issues 18 and 19\n"
+        )
+        .map_err(write_error)?;
+        let mut table = table::Table::start(out, &["figure", "measured", "target", "met"])?;
+        for t in targets {
+            table.row([
+                t.what,
+                t.measured,
+                t.goal.to_string(),
+                if t.met { "met" } else { "**not met**" }.to_string(),
+            ])?;
         }
     }
     writeln!(out, "\nload average at the end: {}", load_average()).map_err(write_error)?;

@@ -7,7 +7,7 @@ use std::path::Path;
 use taskgram_record::Fanout;
 
 use super::table::Table;
-use super::{BenchConfig, load, median, scratch_dir, timed_run, write_error};
+use super::{BenchConfig, Target, load, median, scratch_dir, timed_run, write_error};
 use crate::commands::run as run_cmd;
 use crate::{Format, InputError};
 
@@ -31,7 +31,7 @@ pub(super) fn section(
     cfg: &BenchConfig,
     out: &mut dyn Write,
     progress: &mut dyn Write,
-) -> Result<(), InputError> {
+) -> Result<Vec<Target>, InputError> {
     let sc = load(&cfg.scenario)?;
     let dir = scratch_dir()?;
     let rounds = if cfg.quick { 1 } else { 5 };
@@ -83,6 +83,13 @@ pub(super) fn section(
         ],
     )?;
     let base = median(&mut walls[0].clone());
+    // Per round, the default recording against off in the same round: side by side.
+    let mut per_round: Vec<f64> = walls[1]
+        .iter()
+        .zip(&walls[0])
+        .map(|(on, off)| on / off)
+        .collect();
+    let default_ratio = median(&mut per_round);
     for (v, (name, _)) in VARIANTS.iter().enumerate() {
         let w = median(&mut walls[v]);
         let (m, r) = sizes[v];
@@ -95,6 +102,24 @@ pub(super) fn section(
             kib(r),
         ])?;
     }
-    writeln!(out, "\ntarget: recording on at most 1.2× off").map_err(write_error)?;
-    Ok(())
+    writeln!(
+        out,
+        "\nrecording at the default (`--log-every 10`) against off, median of the rounds' ratios: {default_ratio:.2}× (target: at most 1.1×)"
+    )
+    .map_err(write_error)?;
+    let factor = sim_secs / base;
+    Ok(vec![
+        Target {
+            what: format!("figure-1 real-time factor, no recording (median of {rounds} rounds)"),
+            measured: format!("{factor:.1}×"),
+            goal: "≥ 50× (issue 18)",
+            met: factor >= 50.0,
+        },
+        Target {
+            what: "recording at the default (`--mcap --rrd`, every 10th tick) over off".into(),
+            measured: format!("{default_ratio:.2}×"),
+            goal: "≤ 1.1× (issue 18)",
+            met: default_ratio <= 1.1,
+        },
+    ])
 }

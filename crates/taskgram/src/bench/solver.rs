@@ -12,8 +12,8 @@ use taskgram_exec::{
 
 use super::table::Table;
 use super::{
-    BenchConfig, SLIDE_TASK, bundled_scenarios, edit_scenario, load, median, table_mut, timed_run,
-    write_error,
+    BenchConfig, SLIDE_TASK, Target, bundled_scenarios, edit_scenario, load, median, table_mut,
+    timed_run, write_error,
 };
 use crate::InputError;
 
@@ -72,7 +72,7 @@ pub(super) fn section(
     cfg: &BenchConfig,
     out: &mut dyn Write,
     progress: &mut dyn Write,
-) -> Result<(), InputError> {
+) -> Result<Vec<Target>, InputError> {
     let base = load(&cfg.scenario)?;
     let iterations: &[usize] = if cfg.quick {
         &[DEFAULT_SOLVER_ITERATIONS]
@@ -215,7 +215,7 @@ pub(super) fn section(
         cfg.programs_dir.display()
     )
     .map_err(write_error)?;
-    Ok(())
+    Ok(Vec::new())
 }
 
 #[cfg(test)]

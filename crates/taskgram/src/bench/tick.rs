@@ -11,7 +11,7 @@ use std::time::{Duration, Instant};
 use taskgram_exec::{NoRecorder, Run, RunOptions};
 
 use super::table::Table;
-use super::{BenchConfig, SLIDE_TASK, load, median, micros, other, write_error};
+use super::{BenchConfig, SLIDE_TASK, Target, load, median, micros, other, write_error};
 use crate::InputError;
 
 /// Wall time of the parts of every tick of one phase of the run, µs per tick.
@@ -27,7 +27,7 @@ pub(super) fn section(
     cfg: &BenchConfig,
     out: &mut dyn Write,
     progress: &mut dyn Write,
-) -> Result<(), InputError> {
+) -> Result<Vec<Target>, InputError> {
     let sc = load(&cfg.scenario)?;
     let rounds = if cfg.quick { 1 } else { 5 };
     // Per phase (the running tasks' names), the parts of each tick, over all rounds.
@@ -149,10 +149,17 @@ pub(super) fn section(
     if let Some((_, t)) = phases.iter().find(|(p, _)| p == SLIDE_TASK) {
         writeln!(
             out,
-            "\nexecutor overhead over the bare rapier step during C_{SLIDE_TASK}: {:+.1} % (target under 10 %)",
-            (sum(&t.tick) / sum(&t.physics) - 1.0) * 100.0
+            "\nexecutor overhead over the bare rapier step during C_{SLIDE_TASK}: {:+.1} %, whole run {:+.1} % (target: at most +5 %)",
+            (sum(&t.tick) / sum(&t.physics) - 1.0) * 100.0,
+            (all.2 / all.0 - 1.0) * 100.0
         )
         .map_err(write_error)?;
     }
-    Ok(())
+    let ratio = all.2 / all.0;
+    Ok(vec![Target {
+        what: "executor tick over the bare rapier step, figure 1, whole run".into(),
+        measured: format!("{ratio:.3}×"),
+        goal: "≤ 1.05× (issue 18)",
+        met: ratio <= 1.05,
+    }])
 }
