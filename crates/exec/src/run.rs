@@ -247,7 +247,7 @@ impl<'s> Run<'s> {
             return Some(end);
         }
         let commands = self.interp.commands(&self.sim, &self.sensed);
-        let mixed = mixing::mix(&commands, &self.scenario.plans);
+        let mixed = mixing::mix(&commands);
         let plans = &self.scenario.plans;
         if let Some(message) = divergence::runaway_command(&commands, &mixed, plans, &self.sim) {
             return Some(RunEnd::Diverged { message });
@@ -286,7 +286,8 @@ impl<'s> Run<'s> {
             self.stats.samples.push(sample);
         }
         if logged {
-            self.log_tick(recorder, mixed.servo_commands);
+            let servo_commands = mixing::servo_commands(&commands, &self.scenario.plans);
+            self.log_tick(recorder, servo_commands);
         }
         None
     }

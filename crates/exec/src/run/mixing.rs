@@ -29,13 +29,11 @@ pub(crate) struct Mixed {
     /// Which task commands which axis of its frame (the commanded directions, named), for
     /// the check that the arm can do them when they change.
     pub commanded_axes: Vec<(TaskId, usize)>,
-    /// What each servo commanded, for the recording.
-    pub servo_commands: Vec<rec::ServoCommand>,
 }
 
 /// Merges the servos' commands per axis; later servos win an axis two command (which the
 /// static check rules out between parallel branches).
-pub(crate) fn mix(commands: &[(TaskId, Command)], plans: &Plans) -> Mixed {
+pub(crate) fn mix(commands: &[(TaskId, Command)]) -> Mixed {
     let mut m = Mixed::default();
     for (t, c) in commands {
         for (i, v) in c.twist.iter().enumerate() {
@@ -61,14 +59,26 @@ pub(crate) fn mix(commands: &[(TaskId, Command)], plans: &Plans) -> Mixed {
                 AxisRole::Unowned | AxisRole::HeldIfAble => {}
             }
         }
-        let axis = |i: usize| c.twist[i].unwrap_or(0.0);
-        m.servo_commands.push(rec::ServoCommand {
-            task: plans.task(*t).name.clone(),
-            linear_mps: [axis(0), axis(1), axis(2)],
-            angular_radps: [axis(3), axis(4), axis(5)],
-        });
     }
     m
+}
+
+/// What each servo commanded, for the recording: built only on the ticks that are logged.
+pub(crate) fn servo_commands(
+    commands: &[(TaskId, Command)],
+    plans: &Plans,
+) -> Vec<rec::ServoCommand> {
+    commands
+        .iter()
+        .map(|(t, c)| {
+            let axis = |i: usize| c.twist[i].unwrap_or(0.0);
+            rec::ServoCommand {
+                task: plans.task(*t).name.clone(),
+                linear_mps: [axis(0), axis(1), axis(2)],
+                angular_radps: [axis(3), axis(4), axis(5)],
+            }
+        })
+        .collect()
 }
 
 /// Axis `i` (x, y, z, rx, ry, rz) of a frame with the world rotation `axes`, as a twist

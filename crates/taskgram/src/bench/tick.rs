@@ -45,10 +45,11 @@ pub(super) fn section(
             &sc,
             sim,
             &mut NoRecorder,
+            // As `taskgram run` runs it without a sink: no tick logged, no samples kept.
             RunOptions {
                 log_every: 0,
                 stop: None,
-                keep_samples: true,
+                keep_samples: false,
             },
         );
         let mut ticks = 0u64;
