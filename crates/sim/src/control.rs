@@ -328,7 +328,20 @@ impl Sim {
             nalgebra::UnitQuaternion::from_scaled_axis(error.fixed_rows::<3>(3).into_owned())
                 * current.rotation;
         let twist = keep * (feedforward + error * CARTESIAN_GAIN_PER_S);
-        let jacobian = self.tool_jacobian();
+        // Only the joints that move the tool take part in the solve (fingers, `<mimic>`
+        // followers and joints off the tool chain have zero columns): smaller matrices in the
+        // 1 kHz loop, the same solution. Their null space is their own, so each of them gets
+        // its posture velocity unchanged, as a zero column of the whole solve would.
+        let full = self.tool_jacobian();
+        let columns: Vec<usize> = self
+            .robot
+            .joints
+            .iter()
+            .enumerate()
+            .filter(|(_, j)| j.on_tool_chain && !j.is_finger && j.mimic.is_none())
+            .map(|(c, _)| c)
+            .collect();
+        let jacobian = full.select_columns(columns.iter());
         let rows = TwistPriority::rows(&priority.commanded);
         let primary = &rows * &jacobian;
         let primary_velocity = &rows * twist;
@@ -336,16 +349,21 @@ impl Sim {
         let secondary_velocity = DVector::from_iterator(6, (held * twist).iter().copied());
         let solution =
             prioritized_least_squares(&primary, &primary_velocity, &secondary, &secondary_velocity);
-        let to_posture = DVector::from_iterator(
-            q.len(),
-            self.control
-                .posture
-                .iter()
-                .zip(q)
-                .map(|(p, q)| POSTURE_GAIN_PER_S * (p - q)),
-        );
-        let qd = solution.joint_velocities + solution.null_projector * to_posture;
-        (qd.iter().copied().collect(), kept)
+        let to_posture: Vec<f64> = self
+            .control
+            .posture
+            .iter()
+            .zip(q)
+            .map(|(p, q)| POSTURE_GAIN_PER_S * (p - q))
+            .collect();
+        let posture_of_columns =
+            DVector::from_iterator(columns.len(), columns.iter().map(|&c| to_posture[c]));
+        let solved = solution.joint_velocities + solution.null_projector * posture_of_columns;
+        let mut qd = to_posture;
+        for (k, &c) in columns.iter().enumerate() {
+            qd[c] = solved[k];
+        }
+        (qd, kept)
     }
 
     /// Turns the held commands into servo targets and writes them into the multibody: the

@@ -13,7 +13,7 @@
 //! `q̇ = q̇₁ + (J₂N₁)^# (v₂ − J₂ q̇₁)` with `N₁ = I − J₁⁺J₁`; what is left of the joint space,
 //! the null space `N` of both, takes a posture velocity, `q̇ += N·k·(q_posture − q)` (the
 //! controller's gain is [`crate::control::POSTURE_GAIN_PER_S`]). `^#` is a damped
-//! pseudo-inverse from the SVD, damped only near a singularity (Chiaverini 1997's singular
+//! pseudo-inverse from the singular value decomposition, damped only near a singularity (Chiaverini 1997's singular
 //! region: `λ² = (1 − (σ_min/ε)²) λ_max²` for `σ_min < ε`), so a task the arm cannot fully
 //! do slows in its hard direction instead of exploding; the null-space projectors are the
 //! undamped ones (singular values above [`RANK_TOLERANCE`]), so the lower task never leaks
@@ -94,7 +94,7 @@ pub const RANK_TOLERANCE: f64 = 1e-6;
 pub const PRIORITY_SINGULAR_REGION: f64 = 0.02;
 
 /// A matrix's damped pseudo-inverse `A^#` and the undamped projector `I − A⁺A` onto its null
-/// space, from one SVD.
+/// space, from one eigen-decomposition of its Gram matrix (its singular values and vectors).
 #[derive(Debug, Clone)]
 pub struct DampedInverse {
     /// `A^# = V diag(σ/(σ² + λ²)) Uᵀ` (n × m).
@@ -118,11 +118,21 @@ pub fn damped_inverse(a: &DMatrix<f64>) -> DampedInverse {
             rank: 0,
         };
     }
-    let svd = a.clone().svd(true, true);
-    let (Some(u), Some(v_t)) = (&svd.u, &svd.v_t) else {
-        unreachable!("the SVD was asked for both U and Vᵀ");
+    // The singular values and vectors from the eigen-decomposition of the smaller Gram
+    // matrix (A Aᵀ, m × m, for a task's few rows; Aᵀ A otherwise): the same `A^#` and `I − A⁺A`
+    // as from the SVD of A, at a fraction of the cost in the 1 kHz loop (σ² = eigenvalue).
+    let rows_side = m <= n;
+    let gram = if rows_side {
+        a * a.transpose()
+    } else {
+        a.transpose() * a
     };
-    let sigma = &svd.singular_values;
+    let eigen = gram.symmetric_eigen();
+    let sigma: Vec<f64> = eigen
+        .eigenvalues
+        .iter()
+        .map(|l| l.max(0.0).sqrt())
+        .collect();
     let sigma_min = sigma
         .iter()
         .copied()
@@ -142,9 +152,18 @@ pub fn damped_inverse(a: &DMatrix<f64>) -> DampedInverse {
             continue;
         }
         rank += 1;
-        let v = v_t.row(k).transpose();
-        inverse += &v * u.column(k).transpose() * (s / (s * s + lambda2));
-        null_projector -= &v * v.transpose();
+        let w = eigen.eigenvectors.column(k);
+        // Left and right singular vectors u, v with σ u = A v: from u (rows side) v = Aᵀu/σ,
+        // from v (columns side) u = A v/σ. Rank-one updates in place: no temporaries.
+        let (u, v) = if rows_side {
+            let v = a.tr_mul(&w) / s;
+            (w.into_owned(), v)
+        } else {
+            let u = a * w / s;
+            (u, w.into_owned())
+        };
+        inverse.ger(s / (s * s + lambda2), &v, &u, 1.0);
+        null_projector.ger(-1.0, &v, &v, 1.0);
     }
     DampedInverse {
         inverse,
@@ -245,7 +264,6 @@ mod tests {
         }
     }
 
-    /// A 6 × 5 Jacobian (five joints, six task rows) of full column rank.
     #[test]
     fn at_a_singularity_dls_takes_the_full_damping_and_never_moves_along_the_lost_direction() {
         // Rank 5: no joint moves the tool about z.
@@ -262,6 +280,75 @@ mod tests {
         );
     }
 
+    /// `A^#` and `I − A⁺A` straight from nalgebra's SVD, as `damped_inverse` defines them.
+    fn svd_reference(a: &DMatrix<f64>) -> (DMatrix<f64>, DMatrix<f64>, usize) {
+        let (m, n) = a.shape();
+        let svd = a.clone().svd(true, true);
+        let (u, v_t) = (svd.u.unwrap(), svd.v_t.unwrap());
+        let sigma = &svd.singular_values;
+        let sigma_min = sigma
+            .iter()
+            .copied()
+            .filter(|s| *s > RANK_TOLERANCE)
+            .fold(f64::INFINITY, f64::min);
+        let lambda2 = if sigma_min < PRIORITY_SINGULAR_REGION {
+            let r = sigma_min / PRIORITY_SINGULAR_REGION;
+            DLS_DAMPING_MIN.powi(2) + (1.0 - r * r) * DLS_DAMPING_MAX.powi(2)
+        } else {
+            DLS_DAMPING_MIN.powi(2)
+        };
+        let (mut inverse, mut null, mut rank) = (DMatrix::zeros(n, m), DMatrix::identity(n, n), 0);
+        for (k, s) in sigma.iter().copied().enumerate() {
+            if s > RANK_TOLERANCE {
+                rank += 1;
+                let v = v_t.row(k).transpose();
+                inverse += &v * u.column(k).transpose() * (s / (s * s + lambda2));
+                null -= &v * v.transpose();
+            }
+        }
+        (inverse, null, rank)
+    }
+
+    #[test]
+    fn the_damped_inverse_agrees_with_the_svd_for_every_shape_and_rank() {
+        let full = |m: usize, n: usize| {
+            DMatrix::<f64>::from_fn(m, n, |r, c| ((r * 7 + c * 3) as f64 * 0.37).sin() + 0.1)
+        };
+        let mut cases = vec![
+            full(1, 7),
+            full(3, 7),
+            full(6, 7),
+            full(6, 9),
+            full(7, 5),
+            full(6, 6),
+        ];
+        // Rank-deficient: a repeated row; a zero column (a finger's); a near-singular row pair
+        // inside the damped region.
+        let mut repeated = full(4, 7);
+        let row = repeated.row(0).into_owned();
+        repeated.set_row(3, &row);
+        cases.push(repeated);
+        let mut zero_column = full(6, 9);
+        zero_column.column_mut(8).fill(0.0);
+        cases.push(zero_column);
+        let mut near = full(2, 7);
+        let row = near.row(0).into_owned() + full(1, 7) * 0.005;
+        near.set_row(1, &row);
+        cases.push(near);
+        for a in &cases {
+            let d = damped_inverse(a);
+            let (inverse, null, rank) = svd_reference(a);
+            assert_eq!(d.rank, rank, "{a}");
+            assert!(
+                (&d.inverse - &inverse).amax() < 1e-9,
+                "{a}: {} vs {inverse}",
+                d.inverse
+            );
+            assert!((&d.null_projector - &null).amax() < 1e-9, "{a}");
+        }
+    }
+
+    /// A 6 × 5 Jacobian (five joints, six task rows) of full column rank.
     fn five_joint_jacobian() -> DMatrix<f64> {
         DMatrix::<f64>::from_fn(6, 5, |r, c| {
             let (r, c) = (r as f64, c as f64);
