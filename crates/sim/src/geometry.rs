@@ -1,7 +1,6 @@
 //! Collision geometry of every body, in a form a recorder or viewer can draw.
 
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
-use rapier3d::dynamics::RigidBodyHandle;
 use rapier3d::parry::shape::Shape;
 
 use crate::convert::{pose_to_na, vec_to_na};
@@ -75,40 +74,56 @@ pub enum ShapeKind {
 }
 
 impl Sim {
-    /// Every robot link with a body and every object, with its collision shapes.
+    /// Every robot link with a body in the URDF as written (collision, visual or inertia) and
+    /// every object, with its collision shapes in its own frame. A link fused into its parent
+    /// ([`crate::RobotSpec::fuse_fixed_links`]) is still listed on its own, with its own shapes.
     pub fn bodies(&self) -> Vec<BodyGeometry> {
         let mut out = Vec::new();
-        let mut push = |name: &str, kind: BodyKind, body: RigidBodyHandle| {
+        for link in &self.robot.link_bodies {
+            let link_from_body = link.frame.body_from_link.inverse();
             let mut shapes = Vec::new();
-            if let Some(rb) = self.world.bodies.get(body) {
-                for co in rb.colliders() {
-                    if let Some(c) = self.world.colliders.get(*co) {
-                        let local = c.position_wrt_parent().copied().unwrap_or(*c.position());
-                        describe(c.shape(), pose_to_na(&local), &mut shapes);
-                    }
+            for c in link
+                .colliders
+                .iter()
+                .filter_map(|c| self.world.colliders.get(*c))
+            {
+                let local = c.position_wrt_parent().copied().unwrap_or(*c.position());
+                describe(c.shape(), link_from_body * pose_to_na(&local), &mut shapes);
+            }
+            out.push(BodyGeometry {
+                name: link.name.clone(),
+                kind: BodyKind::Link,
+                shapes,
+            });
+        }
+        for (name, entry) in &self.objects {
+            let mut shapes = Vec::new();
+            if let Some(rb) = self.world.bodies.get(entry.body) {
+                for c in rb
+                    .colliders()
+                    .iter()
+                    .filter_map(|c| self.world.colliders.get(*c))
+                {
+                    let local = c.position_wrt_parent().copied().unwrap_or(*c.position());
+                    describe(c.shape(), pose_to_na(&local), &mut shapes);
                 }
             }
             out.push(BodyGeometry {
-                name: name.to_string(),
-                kind,
+                name: name.clone(),
+                kind: BodyKind::Object,
                 shapes,
             });
-        };
-        for (name, body) in &self.robot.link_bodies {
-            push(name, BodyKind::Link, *body);
-        }
-        for (name, entry) in &self.objects {
-            push(name, BodyKind::Object, entry.body);
         }
         out
     }
 
-    /// The world pose of every body of [`Sim::bodies`], in the same order.
+    /// The world pose of every body of [`Sim::bodies`], in the same order: a link's is its own
+    /// frame's, on whichever rapier body carries it.
     pub fn body_poses(&self) -> Vec<(String, Isometry3<f64>)> {
         self.robot
             .link_bodies
             .iter()
-            .map(|(name, body)| (name.clone(), self.body_pose(*body)))
+            .map(|link| (link.name.clone(), self.link_pose(&link.frame)))
             .chain(
                 self.objects
                     .iter()

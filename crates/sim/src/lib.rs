@@ -47,6 +47,28 @@
 //! (`tool0`, `ft_sensor`) are merged into a neighbour by the converter; their frames are still
 //! available for the tool and sensor links.
 //!
+//! Links joined to their parent by a `fixed` joint are fused into it first
+//! ([`RobotSpec::fuse_fixed_links`], on by default; MuJoCo's `fusestatic`). A link that cannot
+//! move relative to its parent is one rigid body with it, so nothing physical changes: its mass
+//! is added to the parent's, at the combined centre of mass, with the inertia about that centre
+//! by the parallel-axis theorem; its colliders move onto the parent's body where they were; and
+//! chains of fixed links end in the nearest link with a moving joint (or the fixed root). What
+//! it saves is a multibody link without a degree of freedom, whose share of the mass matrix, its
+//! factorisation and the forward kinematics rapier computes at every step: the UR5e with its
+//! sensor and probe has 7 multibody links instead of 9, and the paper's figure 1 runs with 12 %
+//! fewer instructions (BENCHMARKS.md § fused fixed links). Everything named keeps the file's
+//! names and frames: every collider is named after its own link (contact reports, the sensor's
+//! tool side, the start-overlap check, which still leaves alone only links the file joins by a
+//! joint), [`Sim::bodies`] and [`Sim::body_poses`] list every link with its own shapes at its
+//! own frame, and every link's frame is where it was. Two things do change. Rapier leaves out
+//! contacts between bodies a joint joins, so a fused link no longer touches its new body's
+//! joint neighbours (the probe and the UR5e's `wrist_2_link`, the Panda's hand and
+//! `panda_link6`), nor the link it is fused into (parts welded together that touch were only
+//! ever a source of spurious contact forces). And rapier3d-urdf ignores an `<inertial>`'s `rpy`,
+//! which the merge applies: a fused body whose parts have rotated inertials gets the inertia the
+//! file describes. `fuse_fixed_links = false` keeps every link with collision, visual or mass a
+//! body of its own.
+//!
 //! # Control and solver settings, and why
 //!
 //! - Every joint has a position servo (rapier's implicit multibody motor,
@@ -104,7 +126,7 @@
 //!
 //! `sim.rs` holds the [`Sim`] and its step; the rest of its methods live with their concern:
 //! `robot.rs` (the URDF as a multibody, joint state, tool pose, Jacobian; loading through
-//! `urdf.rs`), `control.rs` (servos, joint and tool-twist commands, the gripper), `world.rs`
+//! `urdf.rs`, fixed links fused by `fuse.rs`), `control.rs` (servos, joint and tool-twist commands, the gripper), `world.rs`
 //! (objects, distance and path queries), `sensing.rs` (the F/T sensor and contact reports),
 //! `geometry.rs` (the shapes of every body for recorders). [`kinematics`] holds the pure
 //! functions they share.
@@ -127,6 +149,7 @@ mod control;
 mod convert;
 mod error;
 mod fixture;
+mod fuse;
 mod geometry;
 mod guard;
 pub mod kinematics;

@@ -6,9 +6,6 @@
 //! kilonewton on the UR5e's forearm folded into its base), which a user then sees as a
 //! force spike or a jump, not as the bad `initial_joints` or object placement it is.
 
-use std::collections::HashSet;
-
-use rapier3d::dynamics::RigidBodyHandle;
 use rapier3d::geometry::ColliderHandle;
 use rapier3d::parry::query;
 
@@ -36,36 +33,26 @@ impl Sim {
     /// Every overlap deeper than [`START_OVERLAP_TOLERANCE_M`] between robot links not joined
     /// by a joint, or between a link and an object, deepest first.
     pub fn start_overlaps(&self) -> Vec<StartOverlap> {
-        let mut adjacent: HashSet<(RigidBodyHandle, RigidBodyHandle)> = HashSet::new();
-        let mb = self.multibody();
-        for link in mb.links() {
-            if let Some(parent) = link.parent_id().and_then(|p| mb.link(p)) {
-                let (a, b) = (link.rigid_body_handle(), parent.rigid_body_handle());
-                adjacent.insert((a, b));
-                adjacent.insert((b, a));
-            }
-        }
-        let robot: Vec<(RigidBodyHandle, ColliderHandle)> = self
+        // Neighbours as the URDF is written: a link fused into its parent's body is still
+        // checked against the links it was not joined to.
+        let robot: Vec<(usize, ColliderHandle)> = self
             .robot
             .link_bodies
             .iter()
-            .filter_map(|(_, body)| Some((*body, self.world.bodies.get(*body)?)))
-            .flat_map(|(body, rb)| rb.colliders().iter().map(move |c| (body, *c)))
+            .enumerate()
+            .flat_map(|(i, link)| link.colliders.iter().map(move |c| (i, *c)))
             .collect();
-        let objects: Vec<(RigidBodyHandle, ColliderHandle)> = self
-            .objects
-            .values()
-            .map(|o| (o.body, o.collider))
-            .collect();
+        let objects: Vec<ColliderHandle> = self.objects.values().map(|o| o.collider).collect();
 
         let mut found = Vec::new();
-        for (i, &(body1, c1)) in robot.iter().enumerate() {
+        let neighbours = &self.robot.link_neighbours;
+        for (i, &(link1, c1)) in robot.iter().enumerate() {
             let others = robot[i + 1..]
                 .iter()
-                .filter(|(body2, _)| *body2 != body1 && !adjacent.contains(&(body1, *body2)))
-                .map(|o| (o, false))
-                .chain(objects.iter().map(|o| (o, true)));
-            for (&(_, c2), other_is_object) in others {
+                .filter(|(link2, _)| *link2 != link1 && !neighbours.contains(&(link1, *link2)))
+                .map(|(_, c2)| (*c2, false))
+                .chain(objects.iter().map(|c2| (*c2, true)));
+            for (c2, other_is_object) in others {
                 let Some(depth) = self.penetration(c1, c2) else {
                     continue;
                 };

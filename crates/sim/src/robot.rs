@@ -6,7 +6,7 @@
 //! Joint vectors everywhere follow [`Sim::joint_names`]: the URDF's revolute, continuous and
 //! prismatic joints in file order.
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::{BTreeMap, HashMap, HashSet};
 use std::path::{Path, PathBuf};
 
 use nalgebra::{DMatrix, Isometry3, Vector3};
@@ -24,7 +24,7 @@ use crate::convert::{f32_of, iso_from_xyz_rpy, pose_from_na, pose_to_na, vec_fro
 use crate::error::{SimError, invalid};
 use crate::sim::Sim;
 use crate::spec::{DEFAULT_FRICTION, InitialJoints, ObjectSpec, WorldSpec};
-use crate::urdf;
+use crate::{fuse, urdf};
 
 /// Reflected rotor inertia added to every joint, kg·m² (or kg). Real geared joints have it, and
 /// it keeps the light wrist links from dominating the stiffness of the solve.
@@ -89,14 +89,27 @@ pub(crate) struct LinkFrame {
     pub(crate) body_from_link: Isometry3<f64>,
 }
 
+/// A link of the URDF as written that has a body there: where it is and its colliders.
+#[derive(Debug, Clone)]
+pub(crate) struct LinkBody {
+    pub(crate) name: String,
+    pub(crate) frame: LinkFrame,
+    pub(crate) colliders: Vec<ColliderHandle>,
+}
+
 /// The robot as the simulator holds it.
 #[derive(Debug)]
 pub(crate) struct RobotModel {
     pub(crate) urdf_path: PathBuf,
     pub(crate) joint_handle: MultibodyJointHandle,
     pub(crate) joints: Vec<ActuatedJoint>,
-    /// Every link with a rapier body, by URDF name, in URDF order.
-    pub(crate) link_bodies: Vec<(String, RigidBodyHandle)>,
+    /// Every link the converter makes a body of in the URDF as written (it has collision,
+    /// visual or inertia), in URDF order, with its colliders: with fused fixed links several
+    /// share a rapier body, each at its own frame on it.
+    pub(crate) link_bodies: Vec<LinkBody>,
+    /// The pairs of [`RobotModel::link_bodies`] indices joined by a joint in the URDF as
+    /// written, both ways round: the neighbours the start-overlap check leaves alone.
+    pub(crate) link_neighbours: HashSet<(usize, usize)>,
     /// Every URDF link's frame, frame-only links included, in URDF order.
     pub(crate) link_frames: Vec<(String, LinkFrame)>,
     pub(crate) tool: LinkFrame,
@@ -162,11 +175,42 @@ impl RobotModel {
             ..UrdfLoaderOptions::default()
         };
         // Mesh filenames are absolute after resolution, so the mesh directory is irrelevant.
-        let mut urdf_robot = UrdfRobot::from_robot(robot, options, Path::new(""));
+        // The colliders are built for the file as written, so that each knows its own link.
+        let mut unfused = UrdfRobot::from_robot(robot, options.clone(), Path::new(""));
+        let names: Vec<String> = robot.links.iter().map(|l| l.name.clone()).collect();
+        let own_links: Vec<String> = unfused
+            .links
+            .iter()
+            .map(|l| names[l.urdf_link_index].clone())
+            .collect();
+        let own_neighbours: HashSet<(usize, usize)> = unfused
+            .joints
+            .iter()
+            .flat_map(|j| [(j.link1, j.link2), (j.link2, j.link1)])
+            .collect();
+        let (mut urdf_robot, collider_owners) = if rs.fuse_fixed_links {
+            let fused_robot = fuse::fuse_fixed_links(robot, &zero_frames);
+            let options = UrdfLoaderOptions {
+                create_colliders_from_collision_shapes: false,
+                ..options
+            };
+            let mut fused = UrdfRobot::from_robot(&fused_robot, options, Path::new(""));
+            let targets = fuse::fusion_targets(robot);
+            let owners =
+                fuse::move_colliders(&mut unfused, &mut fused, &names, &targets, &zero_frames);
+            (fused, owners)
+        } else {
+            let owners = unfused
+                .links
+                .iter()
+                .map(|l| vec![names[l.urdf_link_index].clone(); l.colliders.len()])
+                .collect();
+            (unfused, owners)
+        };
         let link_names: Vec<String> = urdf_robot
             .links
             .iter()
-            .map(|l| robot.links[l.urdf_link_index].name.clone())
+            .map(|l| names[l.urdf_link_index].clone())
             .collect();
         // Every body where the URDF puts its link with all joints at zero. The converter
         // places bodies by walking its joints from the roots, but when it squeezes away an
@@ -236,13 +280,24 @@ impl RobotModel {
             .flatten();
 
         let mut tool_colliders = Vec::new();
-        for (name, link) in link_names.iter().zip(&handles.links) {
-            for co in &link.colliders {
-                collider_names.insert(co.handle, name.clone());
-                if beyond_sensor.contains(name) {
+        let mut colliders_of: BTreeMap<&str, Vec<ColliderHandle>> = BTreeMap::new();
+        for (link, owners) in handles.links.iter().zip(&collider_owners) {
+            for (co, owner) in link.colliders.iter().zip(owners) {
+                collider_names.insert(co.handle, owner.clone());
+                colliders_of.entry(owner).or_default().push(co.handle);
+                if beyond_sensor.contains(owner) {
                     tool_colliders.push(co.handle);
                 }
             }
+        }
+        let mut link_bodies = Vec::new();
+        for name in &own_links {
+            let frame = frame_of(name).ok_or_else(|| missing(name, "link"))?;
+            link_bodies.push(LinkBody {
+                name: name.clone(),
+                frame,
+                colliders: colliders_of.remove(name.as_str()).unwrap_or_default(),
+            });
         }
 
         let mut joint_handle = None;
@@ -312,10 +367,8 @@ impl RobotModel {
             urdf_path: path,
             joint_handle,
             joints,
-            link_bodies: link_names
-                .into_iter()
-                .zip(handles.links.iter().map(|l| l.body))
-                .collect(),
+            link_bodies,
+            link_neighbours: own_neighbours,
             link_frames,
             tool,
             sensor,

@@ -194,6 +194,7 @@ mod tests {
         let mut spec = WorldSpec::with_robot(RobotSpec {
             urdf: panda_dir().join("urdf/panda.urdf"),
             collision: MeshCollision::Hull,
+            fuse_fixed_links: true,
             base_position: [0.0; 3],
             base_rpy: [0.0; 3],
             initial_joints: InitialJoints::Named(joints),

@@ -84,6 +84,7 @@ fn spec_for(urdf: &Path) -> WorldSpec {
     WorldSpec::with_robot(RobotSpec {
         urdf: urdf.to_path_buf(),
         collision: MeshCollision::Hull,
+        fuse_fixed_links: true,
         base_position: [0.0; 3],
         base_rpy: [0.0; 3],
         initial_joints: InitialJoints::default(),

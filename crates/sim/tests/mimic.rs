@@ -11,6 +11,7 @@ fn panda(initial: &[(&str, f64)]) -> Sim {
     let spec = WorldSpec::with_robot(RobotSpec {
         urdf: PathBuf::from("panda.urdf"),
         collision: MeshCollision::Hull,
+        fuse_fixed_links: true,
         base_position: [0.0; 3],
         base_rpy: [0.0; 3],
         initial_joints: InitialJoints::Named(
@@ -94,6 +95,7 @@ fn mimic_arm(dir: &Path, leader: &str, multiplier: f64, offset: f64) -> Result<S
     let mut spec = WorldSpec::with_robot(RobotSpec {
         urdf: PathBuf::from("mimic.urdf"),
         collision: MeshCollision::Hull,
+        fuse_fixed_links: true,
         base_position: [0.0; 3],
         base_rpy: [0.0; 3],
         initial_joints: InitialJoints::Named(BTreeMap::from([("j1".to_string(), 0.4)])),

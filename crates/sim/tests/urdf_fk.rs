@@ -51,6 +51,7 @@ fn disagreements(name: &str) -> (usize, usize, Vec<String>) {
         let mut spec = WorldSpec::with_robot(RobotSpec {
             urdf: fixture.urdf.clone(),
             collision: MeshCollision::Hull,
+            fuse_fixed_links: true,
             base_position: [0.0; 3],
             base_rpy: [0.0; 3],
             initial_joints: InitialJoints::Named(sample.joints.clone()),

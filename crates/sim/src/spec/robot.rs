@@ -22,6 +22,13 @@ pub struct RobotSpec {
     /// object ([`MeshCollision`]); what each costs is in `docs/scenarios.md`.
     #[serde(default = "default_robot_collision")]
     pub collision: MeshCollision,
+    /// Whether links joined to their parent by a `fixed` joint are fused into it as one rigid
+    /// body before the URDF becomes a multibody (MuJoCo's `fusestatic`): the same rigid body with
+    /// fewer multibody links to compute. Default `true`; `false` keeps every link with
+    /// collision, visual or mass a body of its own, for comparison or for a user who needs the
+    /// separate bodies. The crate's documentation (*Robot model*) says what changes.
+    #[serde(default = "default_fuse_fixed_links")]
+    pub fuse_fixed_links: bool,
     /// Where the URDF's root link stands in the world. Default origin.
     #[serde(default)]
     pub base_position: [f64; 3],
@@ -132,6 +139,10 @@ fn default_robot_collision() -> MeshCollision {
     MeshCollision::Hull
 }
 
+fn default_fuse_fixed_links() -> bool {
+    true
+}
+
 /// Starting joint positions, either in [`crate::Sim::joint_names`] order or by name.
 ///
 /// In TOML either `initial_joints = [0.0, -1.68, ...]` or
@@ -222,6 +233,7 @@ impl RobotSpec {
         RobotSpec {
             urdf: bundled_robots_dir().join("ur5e_probe/ur5e_probe.urdf"),
             collision: default_robot_collision(),
+            fuse_fixed_links: default_fuse_fixed_links(),
             base_position: [0.0; 3],
             base_rpy: [0.0; 3],
             initial_joints: InitialJoints::Ordered(UR5E_HOME_JOINTS.to_vec()),
