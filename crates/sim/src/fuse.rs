@@ -16,13 +16,78 @@
 //! contact reports, the F/T sensor's tool side, the recording and the start-overlap check name
 //! the links of the file, not the bodies they became.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashSet};
+use std::path::Path;
 
 use nalgebra::{Isometry3, Matrix3, Vector3};
-use rapier3d_urdf::UrdfRobot;
 use rapier3d_urdf::urdf_rs::{self, Inertial, JointType, Robot};
+use rapier3d_urdf::{UrdfLoaderOptions, UrdfRobot};
 
 use crate::convert::{iso_from_xyz_rpy, pose_from_na, pose_to_na};
+
+/// The converter's robot, fused or not, and what the file as written says about its links.
+pub(crate) struct Converted {
+    /// What the multibody is built from.
+    pub(crate) robot: UrdfRobot,
+    /// Per link of `robot`, the URDF link each of its colliders was built for, in order.
+    pub(crate) collider_owners: Vec<Vec<String>>,
+    /// The links the converter makes a body of in the file as written, in its order.
+    pub(crate) own_links: Vec<String>,
+    /// The pairs of `own_links` indices a joint joins in the file as written, both ways round.
+    pub(crate) own_neighbours: HashSet<(usize, usize)>,
+}
+
+/// Converts `robot` with `options`, its links on fixed joints fused when `fuse` is set. The
+/// colliders are built for the file as written, so each knows its own link, and moved onto the
+/// fused bodies after ([`move_colliders`]); the fused robot is converted without colliders, for
+/// its bodies and joints.
+pub(crate) fn convert(
+    robot: &Robot,
+    options: UrdfLoaderOptions,
+    fuse: bool,
+    zero_frames: &BTreeMap<String, Isometry3<f64>>,
+) -> Converted {
+    // Mesh filenames are absolute after resolution, so the mesh directory is irrelevant.
+    let mut unfused = UrdfRobot::from_robot(robot, options.clone(), Path::new(""));
+    let names: Vec<String> = robot.links.iter().map(|l| l.name.clone()).collect();
+    let own_links = unfused
+        .links
+        .iter()
+        .map(|l| names[l.urdf_link_index].clone())
+        .collect();
+    let own_neighbours = unfused
+        .joints
+        .iter()
+        .flat_map(|j| [(j.link1, j.link2), (j.link2, j.link1)])
+        .collect();
+    let (robot, collider_owners) = if fuse {
+        let options = UrdfLoaderOptions {
+            create_colliders_from_collision_shapes: false,
+            ..options
+        };
+        let mut fused = UrdfRobot::from_robot(
+            &fuse_fixed_links(robot, zero_frames),
+            options,
+            Path::new(""),
+        );
+        let targets = fusion_targets(robot);
+        let owners = move_colliders(&mut unfused, &mut fused, &names, &targets, zero_frames);
+        (fused, owners)
+    } else {
+        let owners = unfused
+            .links
+            .iter()
+            .map(|l| vec![names[l.urdf_link_index].clone(); l.colliders.len()])
+            .collect();
+        (unfused, owners)
+    };
+    Converted {
+        robot,
+        collider_owners,
+        own_links,
+        own_neighbours,
+    }
+}
 
 /// For every link, the link it becomes part of: itself when it is a root or its parent joint
 /// moves, otherwise its parent's target. Chains of fixed links end at one target.

@@ -18,7 +18,7 @@ use rapier3d::geometry::{ColliderBuilder, ColliderHandle};
 use rapier3d::na::DVector;
 use rapier3d::pipeline::PhysicsWorld;
 use rapier3d_urdf::urdf_rs::JointType;
-use rapier3d_urdf::{UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot};
+use rapier3d_urdf::{UrdfLoaderOptions, UrdfMultibodyOptions};
 
 use crate::convert::{f32_of, iso_from_xyz_rpy, pose_from_na, pose_to_na, vec_from_na, vec_to_na};
 use crate::error::{SimError, invalid};
@@ -174,43 +174,16 @@ impl RobotModel {
             rigid_body_blueprint: RigidBodyBuilder::dynamic().can_sleep(false),
             ..UrdfLoaderOptions::default()
         };
-        // Mesh filenames are absolute after resolution, so the mesh directory is irrelevant.
-        // The colliders are built for the file as written, so that each knows its own link.
-        let mut unfused = UrdfRobot::from_robot(robot, options.clone(), Path::new(""));
-        let names: Vec<String> = robot.links.iter().map(|l| l.name.clone()).collect();
-        let own_links: Vec<String> = unfused
-            .links
-            .iter()
-            .map(|l| names[l.urdf_link_index].clone())
-            .collect();
-        let own_neighbours: HashSet<(usize, usize)> = unfused
-            .joints
-            .iter()
-            .flat_map(|j| [(j.link1, j.link2), (j.link2, j.link1)])
-            .collect();
-        let (mut urdf_robot, collider_owners) = if rs.fuse_fixed_links {
-            let fused_robot = fuse::fuse_fixed_links(robot, &zero_frames);
-            let options = UrdfLoaderOptions {
-                create_colliders_from_collision_shapes: false,
-                ..options
-            };
-            let mut fused = UrdfRobot::from_robot(&fused_robot, options, Path::new(""));
-            let targets = fuse::fusion_targets(robot);
-            let owners =
-                fuse::move_colliders(&mut unfused, &mut fused, &names, &targets, &zero_frames);
-            (fused, owners)
-        } else {
-            let owners = unfused
-                .links
-                .iter()
-                .map(|l| vec![names[l.urdf_link_index].clone(); l.colliders.len()])
-                .collect();
-            (unfused, owners)
-        };
+        let fuse::Converted {
+            robot: mut urdf_robot,
+            collider_owners,
+            own_links,
+            own_neighbours,
+        } = fuse::convert(robot, options, rs.fuse_fixed_links, &zero_frames);
         let link_names: Vec<String> = urdf_robot
             .links
             .iter()
-            .map(|l| names[l.urdf_link_index].clone())
+            .map(|l| robot.links[l.urdf_link_index].name.clone())
             .collect();
         // Every body where the URDF puts its link with all joints at zero. The converter
         // places bodies by walking its joints from the roots, but when it squeezes away an
