@@ -45,3 +45,29 @@ fn every_bundled_scenario_builds_its_world() {
         files.len()
     );
 }
+
+#[test]
+fn a_scenario_keeps_fixed_links_apart_with_fuse_fixed_links_false() {
+    // Figure 1's UR5e: its sensor housing and probe are fused into the last wrist link unless
+    // the scenario says otherwise; the world builds either way.
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper-fig1/nominal.toml");
+    let text = std::fs::read_to_string(&path).expect("bundled scenario");
+    let fused = Scenario::from_text(&path, text.clone()).expect("loads");
+    assert!(
+        fused.file.world.robot.fuse_fixed_links,
+        "fusion is the default"
+    );
+    let unfused_text = text.replacen(
+        "[world.robot]\n",
+        "[world.robot]\nfuse_fixed_links = false\n",
+        1,
+    );
+    let unfused = Scenario::from_text(&path, unfused_text).expect("loads");
+    assert!(!unfused.file.world.robot.fuse_fixed_links);
+    for scenario in [&fused, &unfused] {
+        let sim = scenario.build_sim().expect("the world builds");
+        let links: Vec<String> = sim.bodies().into_iter().map(|b| b.name).collect();
+        assert!(links.iter().any(|l| l == "probe"), "{links:?}");
+    }
+}

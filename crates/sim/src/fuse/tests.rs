@@ -395,3 +395,16 @@ fn fusing_only_turns_off_contacts_of_a_fused_link_with_its_new_neighbours() {
         ]
     );
 }
+
+#[test]
+fn fusion_is_on_unless_the_scenario_turns_it_off() {
+    let robot = |extra: &str| -> crate::RobotSpec {
+        toml::from_str(&format!(
+            "urdf = \"r.urdf\"\ntool_link = \"tcp\"\nsensor_link = \"ft\"\n{extra}"
+        ))
+        .expect("a robot table")
+    };
+    assert!(robot("").fuse_fixed_links);
+    assert!(!robot("fuse_fixed_links = false").fuse_fixed_links);
+    assert!(crate::RobotSpec::ur5e_probe().fuse_fixed_links);
+}
