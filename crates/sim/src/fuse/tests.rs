@@ -10,6 +10,7 @@
 use std::path::{Path, PathBuf};
 
 use nalgebra::{Isometry3, Matrix3, Vector3};
+use rapier3d::dynamics::RigidBodyHandle;
 
 use crate::convert::{rot_to_na, vec_to_na};
 use crate::{Sim, SimError, WorldSpec};
@@ -29,6 +30,9 @@ const SCENARIOS: [&str; 7] = [
 /// Relative tolerance of a mass, a centre or an inertia summed from rapier's f32 values (seen:
 /// 5e-9).
 const F32_RELATIVE: f64 = f32::EPSILON as f64;
+/// Relative tolerance of one body's inertia, which rapier keeps as f32 principal moments and
+/// axes.
+const INERTIA_RELATIVE: f64 = 1e-5;
 /// Position tolerance of a frame: rapier's forward kinematics in f32 reaches a fused link
 /// through its body's pose and an f64 offset, an unfused one through f32 fixed joints (seen:
 /// 2e-7 m on the Panda and the UR5, 7e-8 m on the UR5e), m.
@@ -77,26 +81,23 @@ fn welded_to_root(sim: &Sim, id: usize) -> bool {
     true
 }
 
-/// The moving links' total mass, centre of mass and inertia about it (world frame), as rapier
+/// A body's mass, its centre of mass and its inertia about that centre, world frame, as rapier
 /// holds them.
-fn moving_mass(sim: &Sim) -> (f64, Vector3<f64>, Matrix3<f64>) {
-    let mb = sim.multibody();
-    let mut parts = Vec::new();
-    for (id, link) in mb.links().enumerate() {
-        let rb = &sim.world.bodies[link.rigid_body_handle()];
-        if !rb.is_dynamic() || welded_to_root(sim, id) {
-            continue;
-        }
-        let local = &rb.mass_properties().local_mprops;
-        let m = local.reconstruct_inertia_matrix();
-        let in_body = Matrix3::from_fn(|r, c| f64::from(m.col(c)[r]));
-        let body = rot_to_na(*rb.rotation()).to_rotation_matrix();
-        parts.push((
-            f64::from(rb.mass()),
-            vec_to_na(rb.center_of_mass()),
-            body.matrix() * in_body * body.matrix().transpose(),
-        ));
-    }
+fn body_mass(sim: &Sim, body: RigidBodyHandle) -> (f64, Vector3<f64>, Matrix3<f64>) {
+    let rb = &sim.world.bodies[body];
+    let local = &rb.mass_properties().local_mprops;
+    let m = local.reconstruct_inertia_matrix();
+    let in_body = Matrix3::from_fn(|r, c| f64::from(m.col(c)[r]));
+    let rotation = rot_to_na(*rb.rotation()).to_rotation_matrix();
+    (
+        f64::from(rb.mass()),
+        vec_to_na(rb.center_of_mass()),
+        rotation.matrix() * in_body * rotation.matrix().transpose(),
+    )
+}
+
+/// The total mass of `parts`, their centre of mass and their inertia about it (parallel axes).
+fn combined(parts: &[(f64, Vector3<f64>, Matrix3<f64>)]) -> (f64, Vector3<f64>, Matrix3<f64>) {
     let mass: f64 = parts.iter().map(|(m, _, _)| m).sum();
     let centre = parts.iter().map(|(m, c, _)| c * *m).sum::<Vector3<f64>>() / mass;
     let inertia = parts
@@ -107,6 +108,20 @@ fn moving_mass(sim: &Sim) -> (f64, Vector3<f64>, Matrix3<f64>) {
         })
         .sum();
     (mass, centre, inertia)
+}
+
+/// The moving links' total mass, centre of mass and inertia about it (world frame).
+fn moving_mass(sim: &Sim) -> (f64, Vector3<f64>, Matrix3<f64>) {
+    let mb = sim.multibody();
+    let parts: Vec<_> = mb
+        .links()
+        .enumerate()
+        .filter(|(id, link)| {
+            sim.world.bodies[link.rigid_body_handle()].is_dynamic() && !welded_to_root(sim, *id)
+        })
+        .map(|(_, link)| body_mass(sim, link.rigid_body_handle()))
+        .collect();
+    combined(&parts)
 }
 
 fn pose_gap(a: &Isometry3<f64>, b: &Isometry3<f64>) -> (f64, f64) {
@@ -135,6 +150,52 @@ fn fusing_keeps_the_moving_mass_its_centre_and_its_inertia() {
             (i1 - i0).norm() <= F32_RELATIVE * i0.norm(),
             "{scenario}: inertia {i1}, not {i0}"
         );
+    }
+}
+
+#[test]
+fn each_fused_body_is_the_rigid_body_its_links_made_unfused() {
+    for scenario in SCENARIOS {
+        let (unfused, fused) = (load(scenario, false), load(scenario, true));
+        for link in fused.multibody().links() {
+            let body = link.rigid_body_handle();
+            if !fused.world.bodies[body].is_dynamic() {
+                continue;
+            }
+            let on_it: Vec<&str> = fused
+                .robot
+                .link_bodies
+                .iter()
+                .filter(|l| l.frame.body == body)
+                .map(|l| l.name.as_str())
+                .collect();
+            let parts: Vec<_> = unfused
+                .robot
+                .link_bodies
+                .iter()
+                .filter(|l| on_it.contains(&l.name.as_str()))
+                .map(|l| body_mass(&unfused, l.frame.body))
+                .collect();
+            let (m0, c0, i0) = combined(&parts);
+            let (m1, c1, i1) = body_mass(&fused, body);
+            let what = format!("{scenario}: the body of {on_it:?}");
+            println!(
+                "{what}: {m0} kg, fused {m1} kg; inertia off by {:.1e}",
+                (i1 - i0).norm() / i0.norm()
+            );
+            assert!(
+                (m1 - m0).abs() <= F32_RELATIVE * m0,
+                "{what}: {m1} kg, not {m0}"
+            );
+            assert!(
+                (c1 - c0).norm() <= POSITION_M,
+                "{what}: centre {c1:?}, not {c0:?}"
+            );
+            assert!(
+                (i1 - i0).norm() <= INERTIA_RELATIVE * i0.norm(),
+                "{what}: inertia {i1}, not {i0}"
+            );
+        }
     }
 }
 
