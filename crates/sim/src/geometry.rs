@@ -123,7 +123,16 @@ impl Sim {
         self.robot
             .link_bodies
             .iter()
-            .map(|link| (link.name.clone(), self.link_pose(&link.frame)))
+            .map(|link| {
+                // Most links are their body's own frame (every one unfused): called every
+                // tick, so no pose product for those.
+                let pose = if link.frame.body_from_link == Isometry3::identity() {
+                    self.body_pose(link.frame.body)
+                } else {
+                    self.link_pose(&link.frame)
+                };
+                (link.name.clone(), pose)
+            })
             .chain(
                 self.objects
                     .iter()
