@@ -6,7 +6,7 @@
 //! Joint vectors everywhere follow [`Sim::joint_names`]: the URDF's revolute, continuous and
 //! prismatic joints in file order.
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::{BTreeMap, HashMap, HashSet};
 use std::path::{Path, PathBuf};
 
 use nalgebra::{DMatrix, Isometry3, Vector3};
@@ -18,13 +18,13 @@ use rapier3d::geometry::{ColliderBuilder, ColliderHandle};
 use rapier3d::na::DVector;
 use rapier3d::pipeline::PhysicsWorld;
 use rapier3d_urdf::urdf_rs::JointType;
-use rapier3d_urdf::{UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot};
+use rapier3d_urdf::{UrdfLoaderOptions, UrdfMultibodyOptions};
 
 use crate::convert::{f32_of, iso_from_xyz_rpy, pose_from_na, pose_to_na, vec_from_na, vec_to_na};
 use crate::error::{SimError, invalid};
 use crate::sim::Sim;
 use crate::spec::{DEFAULT_FRICTION, InitialJoints, ObjectSpec, WorldSpec};
-use crate::urdf;
+use crate::{fuse, urdf};
 
 /// Reflected rotor inertia added to every joint, kg·m² (or kg). Real geared joints have it, and
 /// it keeps the light wrist links from dominating the stiffness of the solve.
@@ -89,14 +89,27 @@ pub(crate) struct LinkFrame {
     pub(crate) body_from_link: Isometry3<f64>,
 }
 
+/// A link of the URDF as written that has a body there: where it is and its colliders.
+#[derive(Debug, Clone)]
+pub(crate) struct LinkBody {
+    pub(crate) name: String,
+    pub(crate) frame: LinkFrame,
+    pub(crate) colliders: Vec<ColliderHandle>,
+}
+
 /// The robot as the simulator holds it.
 #[derive(Debug)]
 pub(crate) struct RobotModel {
     pub(crate) urdf_path: PathBuf,
     pub(crate) joint_handle: MultibodyJointHandle,
     pub(crate) joints: Vec<ActuatedJoint>,
-    /// Every link with a rapier body, by URDF name, in URDF order.
-    pub(crate) link_bodies: Vec<(String, RigidBodyHandle)>,
+    /// Every link the converter makes a body of in the URDF as written (it has collision,
+    /// visual or inertia), in URDF order, with its colliders: with fused fixed links several
+    /// share a rapier body, each at its own frame on it.
+    pub(crate) link_bodies: Vec<LinkBody>,
+    /// The pairs of [`RobotModel::link_bodies`] indices joined by a joint in the URDF as
+    /// written, both ways round: the neighbours the start-overlap check leaves alone.
+    pub(crate) link_neighbours: HashSet<(usize, usize)>,
     /// Every URDF link's frame, frame-only links included, in URDF order.
     pub(crate) link_frames: Vec<(String, LinkFrame)>,
     pub(crate) tool: LinkFrame,
@@ -161,8 +174,12 @@ impl RobotModel {
             rigid_body_blueprint: RigidBodyBuilder::dynamic().can_sleep(false),
             ..UrdfLoaderOptions::default()
         };
-        // Mesh filenames are absolute after resolution, so the mesh directory is irrelevant.
-        let mut urdf_robot = UrdfRobot::from_robot(robot, options, Path::new(""));
+        let fuse::Converted {
+            robot: mut urdf_robot,
+            collider_owners,
+            own_links,
+            own_neighbours,
+        } = fuse::convert(robot, options, rs.fuse_fixed_links, &zero_frames);
         let link_names: Vec<String> = urdf_robot
             .links
             .iter()
@@ -236,13 +253,24 @@ impl RobotModel {
             .flatten();
 
         let mut tool_colliders = Vec::new();
-        for (name, link) in link_names.iter().zip(&handles.links) {
-            for co in &link.colliders {
-                collider_names.insert(co.handle, name.clone());
-                if beyond_sensor.contains(name) {
+        let mut colliders_of: BTreeMap<&str, Vec<ColliderHandle>> = BTreeMap::new();
+        for (link, owners) in handles.links.iter().zip(&collider_owners) {
+            for (co, owner) in link.colliders.iter().zip(owners) {
+                collider_names.insert(co.handle, owner.clone());
+                colliders_of.entry(owner).or_default().push(co.handle);
+                if beyond_sensor.contains(owner) {
                     tool_colliders.push(co.handle);
                 }
             }
+        }
+        let mut link_bodies = Vec::new();
+        for name in &own_links {
+            let frame = frame_of(name).ok_or_else(|| missing(name, "link"))?;
+            link_bodies.push(LinkBody {
+                name: name.clone(),
+                frame,
+                colliders: colliders_of.remove(name.as_str()).unwrap_or_default(),
+            });
         }
 
         let mut joint_handle = None;
@@ -312,10 +340,8 @@ impl RobotModel {
             urdf_path: path,
             joint_handle,
             joints,
-            link_bodies: link_names
-                .into_iter()
-                .zip(handles.links.iter().map(|l| l.body))
-                .collect(),
+            link_bodies,
+            link_neighbours: own_neighbours,
             link_frames,
             tool,
             sensor,
