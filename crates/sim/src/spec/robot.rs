@@ -228,7 +228,8 @@ pub const UR5E_HOME_JOINTS: [f64; 6] =
     [0.0, -1.68, 2.17, -2.0608, -std::f64::consts::FRAC_PI_2, 0.0];
 
 impl RobotSpec {
-    /// The bundled UR5e with its F/T sensor and rigid probe, base at the origin, probe down.
+    /// The bundled UR5e with its F/T sensor and rigid probe, base at the origin, probe down, and
+    /// its SRDF (the link pairs Universal Robots' own SRDF never tests).
     pub fn ur5e_probe() -> RobotSpec {
         RobotSpec {
             urdf: bundled_robots_dir().join("ur5e_probe/ur5e_probe.urdf"),
@@ -241,7 +242,7 @@ impl RobotSpec {
             tool_link: "tcp".into(),
             sensor_link: "ft_sensor".into(),
             package_paths: Vec::new(),
-            srdf: None,
+            srdf: Some(bundled_robots_dir().join("ur5e_probe/ur5e_probe.srdf")),
             tool: None,
         }
     }
@@ -252,6 +253,7 @@ impl RobotSpec {
         joints.extend([0.02, 0.02]);
         RobotSpec {
             urdf: bundled_robots_dir().join("ur5e_gripper/ur5e_gripper.urdf"),
+            srdf: Some(bundled_robots_dir().join("ur5e_gripper/ur5e_gripper.srdf")),
             initial_joints: InitialJoints::Ordered(joints),
             ..RobotSpec::ur5e_probe()
         }
