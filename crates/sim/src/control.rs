@@ -8,6 +8,16 @@
 //! (`ω = 2π ·` [`SERVO_FREQUENCY_HZ`], `ζ =` [`SERVO_DAMPING_RATIO`]), its force capped at the
 //! joint's effort limit.
 //!
+//! The gripper's joints (`gripper.rs`) take their targets from the gripper command instead: in
+//! free motion each walks towards the position the commanded width asks of it by at most its
+//! URDF velocity limit times the step, never further ahead of the joint than the servo's lag
+//! at that speed, and with no velocity feed-forward, so the joint never outruns the limit and
+//! an open gripper closes in no less than the distance over that velocity, as the real one.
+//! A finger that touches something squeezes (its target the commanded position itself), as a
+//! real gripper's force mode does once its fingers meet the part. Either way its force is
+//! capped at the smaller of the command's squeeze (times the reach, for a jaw) and the
+//! joint's effort limit.
+//!
 //! # Which solve a twist takes
 //!
 //! A six-joint arm asked to move every direction of the twist (nothing [`TwistPriority::free`],
@@ -28,6 +38,7 @@ use nalgebra::{DMatrix, DVector, Isometry3, Vector3, Vector6};
 
 use crate::convert::f32_of;
 use crate::error::{SimError, invalid};
+use crate::gripper::Gripper;
 use crate::kinematics::{
     damped_inverse, damped_least_squares, integrate_twist, pose_error, prioritized_least_squares,
     saturate_joint_velocities,
@@ -132,6 +143,31 @@ impl Controller {
             posture_given,
         }
     }
+}
+
+/// The next servo target of a gripper joint at `q` going to `goal` (rad or m): in free motion a
+/// target that walks towards the goal by `max_velocity · dt` a step and waits for a joint that
+/// lags, never more than the servo's lag at that speed ahead of it (`2ζ/ω · max_velocity`, the
+/// lag of a critically damped servo following the walk), so the joint never moves faster than
+/// `max_velocity`, nor overshoots when its effort cap makes it slow to start. Once the finger
+/// touches something (`touching`) it squeezes: the target is the goal itself, and the force the
+/// motor's cap allows, as a real gripper's force mode after its fingers meet the part.
+fn gripper_target(
+    target: f64,
+    goal: f64,
+    q: f64,
+    max_velocity: f64,
+    touching: bool,
+    dt: f64,
+) -> f64 {
+    if touching {
+        return goal;
+    }
+    let omega = 2.0 * std::f64::consts::PI * SERVO_FREQUENCY_HZ;
+    let lag = 2.0 * SERVO_DAMPING_RATIO * max_velocity / omega;
+    let from = target.max(q - lag).min(q + lag);
+    let max_step = max_velocity * dt;
+    from + (goal - from).max(-max_step).min(max_step)
 }
 
 impl Sim {
@@ -265,23 +301,79 @@ impl Sim {
         }
     }
 
-    /// Opens or closes the parallel gripper to `width_m` between the fingers, squeezing with at
-    /// most `max_force_n` per finger. Held until the next gripper command.
+    /// Opens or closes the gripper to `width_m` (between the fingers, or a revolute jaw's
+    /// opening at its tip: `gripper.rs`), squeezing with at most `max_force_n` per finger.
+    /// Held until the next gripper command; the fingers move towards it no faster than their
+    /// URDF velocity limits. A width outside [`Sim::gripper_width_range`] is refused.
     pub fn command_gripper(&mut self, width_m: f64, max_force_n: f64) -> Result<(), SimError> {
-        if !self.robot.joints.iter().any(|j| j.is_finger) {
+        let Some([narrowest_m, widest_m]) = self.gripper_width_range() else {
             return Err(SimError::NoGripper);
-        }
+        };
         if max_force_n.is_nan() || max_force_n < 0.0 || !width_m.is_finite() {
             return Err(invalid(
                 "gripper command",
                 format!("width {width_m} m, force {max_force_n} N"),
             ));
         }
+        // A width the fingers cannot reach by a rounding error is not refused.
+        let slack_m = 1e-9;
+        if width_m < narrowest_m - slack_m || width_m > widest_m + slack_m {
+            return Err(SimError::GripperWidth {
+                width_m,
+                narrowest_m,
+                widest_m,
+            });
+        }
         self.control.gripper = Some(GripperCommand {
-            width_m,
+            width_m: width_m.clamp(narrowest_m, widest_m),
             max_force_n,
         });
         Ok(())
+    }
+
+    /// Opens the gripper as wide as it goes, squeezing with at most `max_force_n`: what a
+    /// gripper that lets go of its load does. Refused without a gripper.
+    pub fn open_gripper(&mut self, max_force_n: f64) -> Result<(), SimError> {
+        let [_, widest_m] = self.gripper_width_range().ok_or(SimError::NoGripper)?;
+        self.command_gripper(widest_m.min(1.0), max_force_n)
+    }
+
+    /// Where the held gripper command sends each of its joints, and the force or torque it
+    /// may squeeze with: `(joint position, effort cap)`, `None` for a joint it does not drive
+    /// (not a finger, a mimic follower, or no command yet).
+    fn gripper_goal(&self, joint_index: usize) -> Option<(f64, f64)> {
+        let command = self.control.gripper?;
+        let joint = &self.robot.joints[joint_index];
+        if !joint.is_finger || joint.mimic.is_some() {
+            return None;
+        }
+        match self.robot.gripper? {
+            Gripper::Jaw(jaw) => Some((
+                jaw.angle_rad(command.width_m),
+                command.max_force_n * jaw.reach_m,
+            )),
+            Gripper::Fingers => {
+                let count = self.robot.joints.iter().filter(|j| j.is_finger).count();
+                #[allow(clippy::cast_precision_loss)]
+                let per_finger = command.width_m / count.max(1) as f64;
+                Some((per_finger, command.max_force_n))
+            }
+        }
+    }
+
+    /// Whether gripper joint `joint_index`, or a `<mimic>` follower of it, touched anything in
+    /// the last step (the contacts the fingers report, [`Sim::finger_contacts`]).
+    fn finger_touches(&self, joint_index: usize) -> bool {
+        let joints = &self.robot.joints;
+        if !joints[joint_index].is_finger {
+            return false;
+        }
+        self.sensors.finger_contacts.iter().any(|c| {
+            joints.iter().enumerate().any(|(k, j)| {
+                j.name == c.finger
+                    && (k == joint_index || j.mimic.is_some_and(|m| m.leader == joint_index))
+            })
+        })
     }
 
     /// Whether the twist takes plain damped least squares: six joints move the tool, nothing
@@ -438,14 +530,8 @@ impl Sim {
 
         let omega = 2.0 * std::f64::consts::PI * SERVO_FREQUENCY_HZ;
         let (stiffness, damping) = (omega * omega, 2.0 * SERVO_DAMPING_RATIO * omega);
-        let gripper = self.control.gripper;
-        let finger_count = self
-            .robot
-            .joints
-            .iter()
-            .filter(|j| j.is_finger)
-            .count()
-            .max(1);
+        let gripper_goals: Vec<Option<(f64, f64)>> = (0..n).map(|i| self.gripper_goal(i)).collect();
+        let touching: Vec<bool> = (0..n).map(|i| self.finger_touches(i)).collect();
         let handle = self.robot.joint_handle;
         let Some((mb, _)) = self.world.multibody_joints.get_mut(handle) else {
             return;
@@ -454,17 +540,18 @@ impl Sim {
         for (i, joint) in self.robot.joints.iter_mut().enumerate() {
             let mut max_effort = joint.max_effort;
             if joint.is_finger {
-                if let Some(GripperCommand {
-                    width_m,
-                    max_force_n,
-                }) = gripper
-                {
-                    #[allow(clippy::cast_precision_loss)]
-                    let per_finger = width_m / finger_count as f64;
-                    joint.target_pos = per_finger;
-                    max_effort = max_effort.min(max_force_n);
-                }
                 joint.target_vel = 0.0;
+                if let Some((goal, squeeze)) = gripper_goals[i] {
+                    joint.target_pos = gripper_target(
+                        joint.target_pos,
+                        goal,
+                        q[i],
+                        joint.max_velocity,
+                        touching[i],
+                        dt,
+                    );
+                    max_effort = max_effort.min(squeeze);
+                }
             } else {
                 joint.target_vel = qd[i];
                 joint.target_pos += qd[i] * dt;

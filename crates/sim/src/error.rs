@@ -254,8 +254,19 @@ pub enum SimError {
         others: Vec<String>,
     },
     /// A gripper command was given to a robot without a gripper.
-    #[error("the robot has no gripper (no prismatic joint beyond the F/T sensor)")]
+    #[error(
+        "the robot has no gripper (no prismatic finger, nor one revolute jaw off the tool's chain, beyond the F/T sensor)"
+    )]
     NoGripper,
+    /// A gripper command for a width its fingers or jaw cannot reach.
+    #[error(
+        "the gripper cannot open to {width_m} m: its joints' limits allow {narrowest_m} to {widest_m} m"
+    )]
+    GripperWidth {
+        width_m: f64,
+        narrowest_m: f64,
+        widest_m: f64,
+    },
 }
 
 /// A [`SimError::InvalidSpec`] about `field`.

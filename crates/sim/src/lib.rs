@@ -97,6 +97,12 @@
 //!   arriving at 1 cm/s reads an impact peak of about 70 N in its first contact step, 220 N at
 //!   2 cm/s (the arm's momentum stopped within 1 ms); a guarded move should expect it, or
 //!   filter ([`SensorSpec::lowpass_hz`]).
+//! - The gripper ([`Sim::command_gripper`]): prismatic fingers beyond the sensor link, or one
+//!   revolute jaw there off the tool's chain, whose width is the chord `2·r·sin(Δθ/2)` its tip
+//!   sweeps from closed (`r` the distance from its axis to the tool point,
+//!   [`Sim::jaw_reach_m`]). Its targets walk towards the command no faster than each joint's
+//!   URDF `<limit velocity>`, so a gripper closes at its real speed; the squeeze is capped at
+//!   the command's force and the joint's `<limit effort>`.
 //! - Friction: a contact uses the smaller coefficient of its two bodies; links and objects
 //!   default to [`DEFAULT_FRICTION`].
 //!
@@ -104,7 +110,9 @@
 //!
 //! `sim.rs` holds the [`Sim`] and its step; the rest of its methods live with their concern:
 //! `robot.rs` (the URDF as a multibody, joint state, tool pose, Jacobian; loading through
-//! `urdf.rs`), `control.rs` (servos, joint and tool-twist commands, the gripper), `world.rs`
+//! `urdf.rs`), `control.rs` (servos, joint and tool-twist commands, the gripper's targets),
+//! `gripper.rs` (which joints are the gripper, prismatic fingers or a revolute jaw, and its
+//! width), `world.rs`
 //! (objects, distance and path queries), `sensing.rs` (the F/T sensor and contact reports),
 //! `geometry.rs` (the shapes of every body for recorders). [`kinematics`] holds the pure
 //! functions they share.
@@ -128,6 +136,7 @@ mod convert;
 mod error;
 mod fixture;
 mod geometry;
+mod gripper;
 mod guard;
 pub mod kinematics;
 mod mesh;

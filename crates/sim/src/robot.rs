@@ -22,6 +22,7 @@ use rapier3d_urdf::{UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot};
 
 use crate::convert::{f32_of, iso_from_xyz_rpy, pose_from_na, pose_to_na, vec_from_na, vec_to_na};
 use crate::error::{SimError, invalid};
+use crate::gripper::{self, Gripper};
 use crate::sim::Sim;
 use crate::spec::{DEFAULT_FRICTION, InitialJoints, ObjectSpec, WorldSpec};
 use crate::urdf;
@@ -46,6 +47,8 @@ pub(crate) struct ActuatedJoint {
     /// The joint frame in the child body's frame; its x axis is the joint axis.
     pub(crate) frame_in_child: Isometry3<f64>,
     pub(crate) on_tool_chain: bool,
+    /// A joint of the gripper (`gripper.rs`): a prismatic finger, or a revolute jaw and its
+    /// mimic followers. The gripper command drives it, not the arm's.
     pub(crate) is_finger: bool,
     /// The URDF's `<mimic>`: this joint follows another (`q = leader × multiplier + offset`).
     pub(crate) mimic: Option<Mimic>,
@@ -107,6 +110,8 @@ pub(crate) struct RobotModel {
     /// Colliders on the tool side of the sensor, in a fixed order.
     pub(crate) tool_colliders: Vec<ColliderHandle>,
     pub(crate) robot_bodies: Vec<RigidBodyHandle>,
+    /// The gripper found beyond the sensor (`gripper.rs`), if any.
+    pub(crate) gripper: Option<Gripper>,
 }
 
 impl RobotModel {
@@ -288,7 +293,7 @@ impl RobotModel {
                 child_body: handles.joints[k].link2,
                 frame_in_child: pose_to_na(&link.joint.data.local_frame2),
                 on_tool_chain: tool_chain.contains(&joint.child.link),
-                is_finger: prismatic && beyond_sensor.contains(&joint.child.link),
+                is_finger: false,
                 mimic: None,
                 target_pos: 0.0,
                 target_vel: 0.0,
@@ -297,6 +302,13 @@ impl RobotModel {
         let joint_handle =
             joint_handle.ok_or_else(|| invalid("robot.urdf", "the robot has no movable joint"))?;
         resolve_mimics(&path, robot, &mut joints)?;
+        let gripper = gripper::find(
+            robot,
+            &mut joints,
+            &beyond_sensor,
+            &zero_frames,
+            &rs.tool_link,
+        );
 
         let initial = initial_positions(&rs.initial_joints, &joints, &path)?;
         let mut initial = initial_within_limits(&path, &joints, initial)?;
@@ -322,6 +334,7 @@ impl RobotModel {
             sensor_from_tool,
             tool_colliders,
             robot_bodies,
+            gripper,
         })
     }
 }
@@ -544,26 +557,71 @@ impl Sim {
         )
     }
 
-    /// The direction the gripper's fingers move along, world frame (the first finger joint's
-    /// axis), if there is a gripper.
+    /// The direction the gripper's fingers move along, world frame, if there is a gripper: the
+    /// first finger joint's axis; for a revolute jaw, the direction its tip point moves in as
+    /// the jaw opens, at the jaw's angle now (the axis crossed with the line from the axis to
+    /// the tool point).
     pub fn gripper_axis_world(&self) -> Option<Vector3<f64>> {
         let finger = self.robot.joints.iter().find(|j| j.is_finger)?;
         let frame = self.body_pose(finger.child_body) * finger.frame_in_child;
-        Some(frame.rotation * Vector3::x())
+        let axis = frame.rotation * Vector3::x();
+        let Some(Gripper::Jaw(jaw)) = self.robot.gripper else {
+            return Some(axis);
+        };
+        let joint = &self.robot.joints[jaw.joint];
+        let frame = self.body_pose(joint.child_body) * joint.frame_in_child;
+        let axis = frame.rotation * Vector3::x();
+        let radial = self.tool_pose().translation.vector - frame.translation.vector;
+        let tangent = axis.cross(&radial) * jaw.opening_sign;
+        Some(tangent.try_normalize(f64::EPSILON).unwrap_or(axis))
     }
 
-    /// The distance between the fingers (sum of the finger joint positions), if there is a gripper.
+    /// The gripper's opening, m, if there is a gripper: the sum of the finger joints'
+    /// positions, or a revolute jaw's chord `2·r·sin(Δθ/2)` (`gripper.rs`), the same width
+    /// [`Sim::command_gripper`] takes.
     pub fn gripper_width(&self) -> Option<f64> {
         let q = self.joint_positions();
-        let fingers: Vec<f64> = self
-            .robot
-            .joints
-            .iter()
-            .zip(&q)
-            .filter(|(j, _)| j.is_finger)
-            .map(|(_, q)| *q)
-            .collect();
-        (!fingers.is_empty()).then(|| fingers.iter().sum())
+        match self.robot.gripper? {
+            Gripper::Jaw(jaw) => Some(jaw.width_m(q[jaw.joint])),
+            Gripper::Fingers => Some(
+                self.robot
+                    .joints
+                    .iter()
+                    .zip(&q)
+                    .filter(|(j, _)| j.is_finger)
+                    .map(|(_, q)| *q)
+                    .sum(),
+            ),
+        }
+    }
+
+    /// The widths the gripper can be commanded to, `[narrowest, widest]` in m, if there is a
+    /// gripper: what its joints' limits allow (`gripper.rs`).
+    pub fn gripper_width_range(&self) -> Option<[f64; 2]> {
+        match self.robot.gripper? {
+            Gripper::Jaw(jaw) => Some([0.0, jaw.max_width_m()]),
+            Gripper::Fingers => {
+                let fingers: Vec<&ActuatedJoint> =
+                    self.robot.joints.iter().filter(|j| j.is_finger).collect();
+                #[allow(clippy::cast_precision_loss)]
+                let n = fingers.len() as f64;
+                let (mut lower, mut upper) = (f64::NEG_INFINITY, f64::INFINITY);
+                for [l, u] in fingers.iter().filter_map(|j| j.limits) {
+                    lower = lower.max(l);
+                    upper = upper.min(u);
+                }
+                Some([(n * lower).max(0.0), n * upper])
+            }
+        }
+    }
+
+    /// A revolute jaw's reach, m: the distance from its axis to the tool point, the `r` of its
+    /// width `2·r·sin(Δθ/2)` (`None` for prismatic fingers or no gripper).
+    pub fn jaw_reach_m(&self) -> Option<f64> {
+        match self.robot.gripper? {
+            Gripper::Jaw(jaw) => Some(jaw.reach_m),
+            Gripper::Fingers => None,
+        }
     }
 
     /// Names of the movable joints, in URDF order: the order of every joint vector here.

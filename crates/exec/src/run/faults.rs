@@ -60,7 +60,7 @@ impl<'s> Faults<'s> {
                 Fault::Detach { .. } => {
                     self.released = true;
                     if sim.gripper_width().is_some() {
-                        sim.command_gripper(1.0, 200.0)?;
+                        sim.open_gripper(200.0)?;
                     }
                 }
                 Fault::Force {

@@ -144,7 +144,7 @@ impl Mixed {
             ),
         }
         match (gripper_released, self.gripper) {
-            (true, _) => sim.command_gripper(1.0, 200.0),
+            (true, _) => sim.open_gripper(200.0),
             (false, Some((w, f))) => sim.command_gripper(w, f),
             (false, None) => Ok(()),
         }
