@@ -459,8 +459,45 @@ impl Scenario {
     /// Build the simulated world. A URDF or world the simulator refuses is reported like any
     /// other scenario error: pointing into the scenario at the setting that brought it in,
     /// with the simulator's message naming the URDF file and element.
+    /// A program's `gripper(width = …)` the robot's fingers or jaw cannot reach is refused
+    /// here too (E0421, at the width), before the run would end on it.
     pub fn build_sim(&self) -> Result<Sim, LoadError> {
-        Sim::new(&self.file.world, self.dir()).map_err(|e| self.sim_error(&e))
+        let sim = Sim::new(&self.file.world, self.dir()).map_err(|e| self.sim_error(&e))?;
+        self.check_gripper_widths(&sim)?;
+        Ok(sim)
+    }
+
+    /// Every `gripper` servo's width within what the robot's gripper reaches
+    /// ([`Sim::gripper_width_range`]), each one outside it an E0421 at its `width`.
+    fn check_gripper_widths(&self, sim: &Sim) -> Result<(), LoadError> {
+        let mut diagnostics = Vec::new();
+        for (task, plan) in self.program.tasks.iter().zip(&self.plans.tasks) {
+            let Some(vocab::Strategy::Gripper { width_m, .. }) = plan.strategy else {
+                continue;
+            };
+            let taskgram_language::TaskKind::Primitive(call) = &task.kind else {
+                continue;
+            };
+            let span = call
+                .args
+                .iter()
+                .find(|a| a.key.as_ref().is_none_or(|k| k.text == "width"))
+                .map_or(call.span, |a| a.span);
+            let message = match sim.gripper_width_range() {
+                None => format!(
+                    "task `{}` drives a gripper, but the robot has none (no prismatic finger, \
+                     nor one revolute jaw off the tool's chain, beyond its sensor link)",
+                    task.name
+                ),
+                Some([narrowest, widest]) if width_m < narrowest || width_m > widest => format!(
+                    "the robot's gripper cannot open to {width_m} m: its joints' limits allow \
+                     {narrowest:.4} to {widest:.4} m"
+                ),
+                Some(_) => continue,
+            };
+            diagnostics.push(Diagnostic::error("E0421", span, message));
+        }
+        LoadError::unless_empty(&self.program_source, diagnostics)
     }
 
     fn sim_error(&self, e: &SimError) -> LoadError {

@@ -82,3 +82,9 @@ fn a_tool_mounted_on_no_link_or_named_like_one_is_refused_at_its_place() {
 fn a_mounted_tool_of_a_mesh_is_refused_at_its_shape() {
     assert_refused_as_expected("robot_tool_mesh_shape.toml");
 }
+
+#[test]
+fn a_gripper_width_beyond_what_the_fingers_or_the_jaw_reach_is_refused_at_the_width() {
+    assert_refused_as_expected("fingers_too_wide.toml");
+    assert_refused_as_expected("jaw_too_wide.toml");
+}

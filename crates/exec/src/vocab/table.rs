@@ -537,18 +537,18 @@ pub static STRATEGIES: &[StrategyDef] = &[
                 "width",
                 ParamKind::Number(WIDTH_M),
                 "m",
-                "the opening between the fingers",
+                "the opening between the fingers, or at a revolute jaw's tip",
             ),
             ParamDef::number(
                 "force",
                 GRIP_FORCE_N,
                 20.0,
                 "N",
-                "the most the fingers squeeze with",
+                "the most each finger squeezes with",
             ),
         ],
         owns: "the gripper",
-        doc: "open or close the fingers to `width`, squeezing with at most `force`",
+        doc: "open or close the fingers (or the jaw) to `width`, no faster than their URDF velocity limit, squeezing with at most `force` (and their effort limit); a width their joint limits do not allow is E0421",
     },
 ];
 
@@ -1223,7 +1223,7 @@ pub static SIGNALS: &[SignalDef] = &[
         name: "gripper_width",
         signal: Signal::GripperWidth,
         unit: "m",
-        doc: "the opening between the fingers",
+        doc: "the opening between the fingers, or at a revolute jaw's tip (`2·r·sin(Δθ/2)`, docs/scenarios.md), as `gripper` takes it",
         knowledge: Knowledge::Sensed,
     },
     // Issue 15: the gripper's force, and the signals of named objects.
