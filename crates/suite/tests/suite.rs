@@ -158,6 +158,7 @@ fn bundled_suite_meets_every_point_and_a_sixth_of_the_traces(mut report: TestRep
             "search.task",
             "glue.task",
             "fig1.task",
+            "jaw.task",
             "compliant.task",
             "rigid.task",
             "follow.task",
