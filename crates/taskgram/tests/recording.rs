@@ -108,7 +108,8 @@ fn a_recorded_run_reads_back_with_its_trace() {
         [
             "q-push.toml",
             "fig1.task",
-            "../../robots/ur5e_probe/ur5e_probe.urdf"
+            "../../robots/ur5e_probe/ur5e_probe.urdf",
+            "../../robots/ur5e_probe/ur5e_probe.srdf"
         ],
         "attachment names"
     );

@@ -200,7 +200,11 @@ fn header(scenario: &Scenario, sim: &Sim) -> rec::RunHeader {
         ),
     ];
     let world = &scenario.file.world;
-    let urdfs = std::iter::once(&world.robot.urdf).chain(world.fixtures.iter().map(|f| &f.urdf));
+    // The robot's URDF and SRDF and every fixture's URDF, so that the recording holds the
+    // files the run was built from.
+    let urdfs = std::iter::once(&world.robot.urdf)
+        .chain(world.robot.srdf.as_ref())
+        .chain(world.fixtures.iter().map(|f| &f.urdf));
     for urdf in urdfs {
         if let Ok(text) = std::fs::read_to_string(scenario.dir().join(urdf)) {
             attachments.push((urdf.display().to_string(), text));

@@ -42,12 +42,16 @@ grammar hold {
 ";
 
 /// The figure-1 scenario with `HOLD_PROGRAM`, a run limit of `secs` and no expectation, its
-/// robot path made absolute so the text can live in a scratch directory.
+/// robot's files (URDF, SRDF) made absolute so the text can live in a scratch directory.
 fn hold_scenario(base: &Scenario, program: &Path, secs: f64) -> Result<String, InputError> {
-    let urdf = base.dir().join(&base.file.world.robot.urdf);
-    let urdf = urdf
-        .canonicalize()
-        .map_err(|e| InputError::Other(format!("{}: {e}", urdf.display())))?;
+    let absolute = |file: &Path| {
+        let path = base.dir().join(file);
+        path.canonicalize()
+            .map_err(|e| InputError::Other(format!("{}: {e}", path.display())))
+    };
+    let robot = &base.file.world.robot;
+    let urdf = absolute(&robot.urdf)?;
+    let srdf = robot.srdf.as_deref().map(absolute).transpose()?;
     edit_scenario(&base.text, |doc| {
         doc.remove("expect");
         doc.insert("program".into(), program.display().to_string().into());
@@ -56,8 +60,11 @@ fn hold_scenario(base: &Scenario, program: &Path, secs: f64) -> Result<String, I
             .as_table_mut()
             .ok_or("the scenario's `run` is not a table")?
             .insert("max_sim_secs".into(), secs.into());
-        table_mut(doc, &["world", "robot"])?
-            .insert("urdf".into(), urdf.display().to_string().into());
+        let robot = table_mut(doc, &["world", "robot"])?;
+        robot.insert("urdf".into(), urdf.display().to_string().into());
+        if let Some(srdf) = &srdf {
+            robot.insert("srdf".into(), srdf.display().to_string().into());
+        }
         Ok(())
     })
 }
