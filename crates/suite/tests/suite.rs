@@ -282,12 +282,12 @@ fn fig1_copy_with(coverage_file: &str, scenarios: &[&str]) -> tempfile::TempDir 
     let fig1 = root().join("scenarios/paper-fig1");
     std::fs::copy(fig1.join("fig1.task"), dir.path().join("fig1.task")).unwrap();
     std::fs::write(dir.path().join("fig1.coverage.toml"), coverage_file).unwrap();
-    let urdf = root().join("robots/ur5e_probe/ur5e_probe.urdf");
+    // The robot's files (URDF, SRDF) by absolute paths: the copy lives elsewhere.
+    let robots = format!("\"{}/", root().join("robots").display());
     for name in scenarios {
-        let text = std::fs::read_to_string(fig1.join(name)).unwrap().replace(
-            "\"../../robots/ur5e_probe/ur5e_probe.urdf\"",
-            &format!("{:?}", urdf.display().to_string()),
-        );
+        let text = std::fs::read_to_string(fig1.join(name))
+            .unwrap()
+            .replace("\"../../robots/", &robots);
         std::fs::write(dir.path().join(name), text).unwrap();
     }
     dir

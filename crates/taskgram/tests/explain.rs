@@ -174,13 +174,13 @@ fn codes_of_program(text: &str, with_world: bool, sensed: bool) -> Vec<String> {
             let dir = tempfile::tempdir().unwrap();
             let nominal =
                 std::fs::read_to_string(root.join("scenarios/paper-fig1/nominal.toml")).unwrap();
-            let urdf = root.join("robots/ur5e_probe/ur5e_probe.urdf");
+            // The robot's files (URDF, SRDF) by absolute paths: the copy lives elsewhere.
+            let robots = format!("\"{}/", root.join("robots").display());
             // Figure 1's world without its expectation, which names figure 1's events.
             let world = &nominal[..nominal.find("[expect]").expect("nominal expects a trace")];
-            let scenario = world.replace("\"fig1.task\"", "\"example.task\"").replace(
-                "\"../../robots/ur5e_probe/ur5e_probe.urdf\"",
-                &format!("{:?}", urdf.display().to_string()),
-            );
+            let scenario = world
+                .replace("\"fig1.task\"", "\"example.task\"")
+                .replace("\"../../robots/", &robots);
             std::fs::write(dir.path().join("example.task"), text).unwrap();
             std::fs::write(dir.path().join("example.toml"), scenario).unwrap();
             let options = taskgram_exec::LoadOptions {
