@@ -40,7 +40,8 @@ use crate::convert::f32_of;
 use crate::error::{SimError, invalid};
 use crate::gripper::Gripper;
 use crate::kinematics::{
-    damped_inverse, damped_least_squares, integrate_twist, pose_error, prioritized_least_squares,
+    FIXED_SOLVE_JOINTS, JointVector, TaskRows, damped_inverse, damped_least_squares,
+    integrate_twist, pose_error, prioritized_least_squares, prioritized_least_squares_fixed,
     saturate_joint_velocities,
 };
 use crate::sim::Sim;
@@ -433,14 +434,6 @@ impl Sim {
             .filter(|(_, j)| j.on_tool_chain && !j.is_finger && j.mimic.is_none())
             .map(|(c, _)| c)
             .collect();
-        let jacobian = full.select_columns(columns.iter());
-        let rows = TwistPriority::rows(&priority.commanded);
-        let primary = &rows * &jacobian;
-        let primary_velocity = &rows * twist;
-        let secondary = DMatrix::from_fn(6, 6, |r, c| held[(r, c)]) * &jacobian;
-        let secondary_velocity = DVector::from_iterator(6, (held * twist).iter().copied());
-        let solution =
-            prioritized_least_squares(&primary, &primary_velocity, &secondary, &secondary_velocity);
         let to_posture: Vec<f64> = self
             .control
             .posture
@@ -448,10 +441,46 @@ impl Sim {
             .zip(q)
             .map(|(p, q)| POSTURE_GAIN_PER_S * (p - q))
             .collect();
+        let mut qd = to_posture.clone();
+        let commanded = &priority.commanded;
+        if columns.len() <= FIXED_SOLVE_JOINTS && commanded.len() <= 6 {
+            // Every arm of `robots/`: the same solve on the stack.
+            let mut jacobian = TaskRows::zeros();
+            for (k, &c) in columns.iter().enumerate() {
+                jacobian.set_column(k, &full.fixed_view::<6, 1>(0, c));
+            }
+            let (mut primary, mut primary_velocity) = (TaskRows::zeros(), Vector6::zeros());
+            for (r, d) in commanded.iter().enumerate() {
+                primary.set_row(r, &(d.transpose() * jacobian));
+                primary_velocity[r] = d.dot(&twist);
+            }
+            let (solution, null_projector) = prioritized_least_squares_fixed(
+                &primary,
+                &primary_velocity,
+                &(held * jacobian),
+                &(held * twist),
+            );
+            let mut posture = JointVector::zeros();
+            for (k, &c) in columns.iter().enumerate() {
+                posture[k] = to_posture[c];
+            }
+            let solved = solution + null_projector * posture;
+            for (k, &c) in columns.iter().enumerate() {
+                qd[c] = solved[k];
+            }
+            return (qd, kept);
+        }
+        let jacobian = full.select_columns(columns.iter());
+        let rows = TwistPriority::rows(commanded);
+        let primary = &rows * &jacobian;
+        let primary_velocity = &rows * twist;
+        let secondary = DMatrix::from_fn(6, 6, |r, c| held[(r, c)]) * &jacobian;
+        let secondary_velocity = DVector::from_iterator(6, (held * twist).iter().copied());
+        let solution =
+            prioritized_least_squares(&primary, &primary_velocity, &secondary, &secondary_velocity);
         let posture_of_columns =
             DVector::from_iterator(columns.len(), columns.iter().map(|&c| to_posture[c]));
         let solved = solution.joint_velocities + solution.null_projector * posture_of_columns;
-        let mut qd = to_posture;
         for (k, &c) in columns.iter().enumerate() {
             qd[c] = solved[k];
         }

@@ -19,7 +19,7 @@
 //! undamped ones (singular values above [`RANK_TOLERANCE`]), so the lower task never leaks
 //! into the higher.
 
-use nalgebra::{DMatrix, DVector, Isometry3, Matrix6, Vector3, Vector6};
+use nalgebra::{DMatrix, DVector, Isometry3, Matrix6, SMatrix, SVector, Vector3, Vector6};
 
 /// The error that takes `current` to `target`, in the world frame: `(position_m, rotation_rad)`.
 ///
@@ -206,6 +206,65 @@ pub fn prioritized_least_squares(
     }
 }
 
+/// The most joints [`prioritized_least_squares_fixed`] takes: every arm of `robots/` moves its
+/// tool with at most seven.
+pub const FIXED_SOLVE_JOINTS: usize = 8;
+
+/// Six task rows over [`FIXED_SOLVE_JOINTS`] joints.
+pub type TaskRows = SMatrix<f64, 6, FIXED_SOLVE_JOINTS>;
+/// Joint velocities of the fixed-size solve.
+pub type JointVector = SVector<f64, FIXED_SOLVE_JOINTS>;
+/// A projector on the joints of the fixed-size solve.
+pub type JointProjector = SMatrix<f64, FIXED_SOLVE_JOINTS, FIXED_SOLVE_JOINTS>;
+
+/// [`damped_inverse`] of six rows over [`FIXED_SOLVE_JOINTS`] joints, on the stack: rows and
+/// columns of zeros (fewer task rows, fewer joints) are singular directions it leaves out.
+fn damped_inverse_fixed(a: &TaskRows) -> (SMatrix<f64, FIXED_SOLVE_JOINTS, 6>, JointProjector) {
+    let eigen = (a * a.transpose()).symmetric_eigen();
+    let sigma = eigen.eigenvalues.map(|l| l.max(0.0).sqrt());
+    let sigma_min = sigma
+        .iter()
+        .copied()
+        .filter(|s| *s > RANK_TOLERANCE)
+        .fold(f64::INFINITY, f64::min);
+    let lambda2 = if sigma_min < PRIORITY_SINGULAR_REGION {
+        let r = sigma_min / PRIORITY_SINGULAR_REGION;
+        DLS_DAMPING_MIN.powi(2) + (1.0 - r * r) * DLS_DAMPING_MAX.powi(2)
+    } else {
+        DLS_DAMPING_MIN.powi(2)
+    };
+    let mut inverse = SMatrix::<f64, FIXED_SOLVE_JOINTS, 6>::zeros();
+    let mut null_projector = JointProjector::identity();
+    for (k, s) in sigma.iter().copied().enumerate() {
+        if s <= RANK_TOLERANCE {
+            continue;
+        }
+        let u: Vector6<f64> = eigen.eigenvectors.column(k).into_owned();
+        let v = a.tr_mul(&u) / s;
+        inverse.ger(s / (s * s + lambda2), &v, &u, 1.0);
+        null_projector.ger(-1.0, &v, &v, 1.0);
+    }
+    (inverse, null_projector)
+}
+
+/// [`prioritized_least_squares`] for at most six primary rows over at most
+/// [`FIXED_SOLVE_JOINTS`] joints, on the stack (no heap matrix in the 1 kHz loop). Unused
+/// primary rows and unused joint columns are zero (and their velocities zero); the solution
+/// is the dynamic one's, to rounding (a test compares the two).
+pub fn prioritized_least_squares_fixed(
+    primary: &TaskRows,
+    primary_velocity: &Vector6<f64>,
+    secondary: &TaskRows,
+    secondary_velocity: &Vector6<f64>,
+) -> (JointVector, JointProjector) {
+    let (inverse1, null1) = damped_inverse_fixed(primary);
+    let qd1 = inverse1 * primary_velocity;
+    let projected = secondary * null1;
+    let (inverse2, null2) = damped_inverse_fixed(&projected);
+    let residual = secondary_velocity - secondary * qd1;
+    (qd1 + null1 * (inverse2 * residual), null1 * null2)
+}
+
 /// Scales `qd` uniformly so no joint exceeds its velocity limit (keeping the direction of
 /// motion), then stops any joint that would leave its position limits within `margin`.
 pub fn saturate_joint_velocities(
@@ -345,6 +404,39 @@ mod tests {
                 d.inverse
             );
             assert!((&d.null_projector - &null).amax() < 1e-9, "{a}");
+        }
+    }
+
+    #[test]
+    fn the_fixed_size_prioritized_solve_is_the_dynamic_one() {
+        let full = |m: usize, n: usize, seed: f64| {
+            DMatrix::<f64>::from_fn(m, n, |r, c| ((r * 7 + c * 3) as f64 * 0.37 + seed).sin())
+        };
+        for n in [5, 6, 7, 8] {
+            for k in 0..=6 {
+                let (j1, j2) = (full(k, n, 0.3), full(6, n, 1.1));
+                let (v1, v2) = (
+                    DVector::from_fn(k, |i, _| 0.1 * (i as f64 + 1.0)),
+                    DVector::from_fn(6, |i, _| 0.05 - 0.02 * i as f64),
+                );
+                let dynamic = prioritized_least_squares(&j1, &v1, &j2, &v2);
+                let (mut p, mut s) = (TaskRows::zeros(), TaskRows::zeros());
+                p.view_mut((0, 0), (k, n)).copy_from(&j1);
+                s.view_mut((0, 0), (6, n)).copy_from(&j2);
+                let mut pv = Vector6::zeros();
+                pv.rows_mut(0, k).copy_from(&v1);
+                let sv = Vector6::from_iterator(v2.iter().copied());
+                let (qd, null) = prioritized_least_squares_fixed(&p, &pv, &s, &sv);
+                for c in 0..n {
+                    let d = (qd[c] - dynamic.joint_velocities[c]).abs();
+                    assert!(d < 1e-9, "n {n} k {k} joint {c}: {d}");
+                    for c2 in 0..n {
+                        let d = (null[(c, c2)] - dynamic.null_projector[(c, c2)]).abs();
+                        assert!(d < 1e-9, "n {n} k {k} N[{c},{c2}]: {d}");
+                    }
+                }
+                assert!(qd.rows(n, FIXED_SOLVE_JOINTS - n).iter().all(|v| *v == 0.0));
+            }
         }
     }
 

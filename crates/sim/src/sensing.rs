@@ -255,24 +255,60 @@ impl Sim {
         let mut force = applied_force_world_n;
         let mut torque =
             (self.tool_pose().translation.vector - origin).cross(&applied_force_world_n);
+        // The gripper's fingers (or jaw) are on the tool side: each finger's own contacts are
+        // summed in the same pass over the tool's colliders, a finger excluding only its own
+        // colliders (it feels the other finger), the wrench all of the tool's.
+        let fingers: Vec<(&str, &[ColliderHandle])> = self
+            .robot
+            .joints
+            .iter()
+            .filter(|j| j.is_finger)
+            .filter_map(|j| {
+                let rb = self.world.bodies.get(j.child_body)?;
+                Some((j.name.as_str(), rb.colliders()))
+            })
+            .collect();
+        let mut per_finger: Vec<BTreeMap<&str, f64>> = vec![BTreeMap::new(); fingers.len()];
         // Keyed by borrowed names: no allocation per contact point in the 1 kHz loop.
         let mut per_object: BTreeMap<&str, (f64, Vector3<f64>)> = BTreeMap::new();
-        for &tool in &self.robot.tool_colliders {
+        let tool_side = &self.robot.tool_colliders;
+        for &tool in tool_side {
+            let finger = fingers.iter().position(|(_, own)| own.contains(&tool));
+            let exclude = finger.map_or(tool_side.as_slice(), |f| fingers[f].1);
             for_each_contact(
                 &self.world,
                 tool,
-                &self.robot.tool_colliders,
+                exclude,
                 |other, impulse_on_tool, normal_impulse, normal_into_tool, point| {
+                    let name = self.collider_names.get(&other).map_or("?", String::as_str);
+                    if let Some(f) = finger {
+                        *per_finger[f].entry(name).or_insert(0.0) += normal_impulse * inv_dt;
+                        if tool_side.contains(&other) {
+                            return;
+                        }
+                    }
                     let f = impulse_on_tool * inv_dt;
                     force += f;
                     torque += (point - origin).cross(&f);
-                    let name = self.collider_names.get(&other).map_or("?", String::as_str);
                     let entry = per_object.entry(name).or_insert((0.0, Vector3::zeros()));
                     entry.0 += normal_impulse * inv_dt;
                     entry.1 += normal_into_tool * normal_impulse;
                 },
             );
         }
+        let finger_contacts: Vec<FingerContact> = fingers
+            .iter()
+            .zip(per_finger)
+            .flat_map(|((finger, _), sums)| {
+                sums.into_iter()
+                    .filter(|(_, f)| *f > 0.0)
+                    .map(|(object, normal_force_n)| FingerContact {
+                        finger: (*finger).to_string(),
+                        object: object.to_string(),
+                        normal_force_n,
+                    })
+            })
+            .collect();
         self.sensors.tool_contacts = per_object
             .into_iter()
             .filter(|(_, (f, _))| *f > 0.0)
@@ -297,29 +333,7 @@ impl Sim {
             measured.fixed_rows::<3>(3).into_owned(),
         );
 
-        let mut fingers = Vec::new();
-        for joint in self.robot.joints.iter().filter(|j| j.is_finger) {
-            let Some(rb) = self.world.bodies.get(joint.child_body) else {
-                continue;
-            };
-            let own = rb.colliders();
-            let mut per_object: BTreeMap<&str, f64> = BTreeMap::new();
-            // The body's collider list, in its fixed order: sums stay bit-identical.
-            for &c in own {
-                for_each_contact(&self.world, c, own, |other, _, normal_impulse, _, _| {
-                    let name = self.collider_names.get(&other).map_or("?", String::as_str);
-                    *per_object.entry(name).or_insert(0.0) += normal_impulse * inv_dt;
-                });
-            }
-            fingers.extend(per_object.into_iter().filter(|(_, f)| *f > 0.0).map(
-                |(object, normal_force_n)| FingerContact {
-                    finger: joint.name.clone(),
-                    object: object.to_string(),
-                    normal_force_n,
-                },
-            ));
-        }
-        self.sensors.finger_contacts = fingers;
+        self.sensors.finger_contacts = finger_contacts;
     }
 }
 
