@@ -219,11 +219,7 @@ impl Sim {
     /// How many joints move the tool: those on the chain from the base to the tool, fingers
     /// and `<mimic>` followers left out.
     pub fn tool_joint_count(&self) -> usize {
-        self.robot
-            .joints
-            .iter()
-            .filter(|j| j.on_tool_chain && !j.is_finger && j.mimic.is_none())
-            .count()
+        self.robot.joints.iter().filter(|j| j.moves_tool()).count()
     }
 
     /// The configuration the controller pulls the arm's null space towards ([`Sim::joint_names`]
@@ -431,7 +427,7 @@ impl Sim {
             .joints
             .iter()
             .enumerate()
-            .filter(|(_, j)| j.on_tool_chain && !j.is_finger && j.mimic.is_none())
+            .filter(|(_, j)| j.moves_tool())
             .map(|(c, _)| c)
             .collect();
         let to_posture: Vec<f64> = self
@@ -441,13 +437,14 @@ impl Sim {
             .zip(q)
             .map(|(p, q)| POSTURE_GAIN_PER_S * (p - q))
             .collect();
-        let mut qd = to_posture.clone();
         let commanded = &priority.commanded;
-        if columns.len() <= FIXED_SOLVE_JOINTS && commanded.len() <= 6 {
+        let solved: Vec<f64> = if columns.len() <= FIXED_SOLVE_JOINTS && commanded.len() <= 6 {
             // Every arm of `robots/`: the same solve on the stack.
             let mut jacobian = TaskRows::zeros();
+            let mut posture = JointVector::zeros();
             for (k, &c) in columns.iter().enumerate() {
                 jacobian.set_column(k, &full.fixed_view::<6, 1>(0, c));
+                posture[k] = to_posture[c];
             }
             let (mut primary, mut primary_velocity) = (TaskRows::zeros(), Vector6::zeros());
             for (r, d) in commanded.iter().enumerate() {
@@ -460,29 +457,34 @@ impl Sim {
                 &(held * jacobian),
                 &(held * twist),
             );
-            let mut posture = JointVector::zeros();
-            for (k, &c) in columns.iter().enumerate() {
-                posture[k] = to_posture[c];
-            }
-            let solved = solution + null_projector * posture;
-            for (k, &c) in columns.iter().enumerate() {
-                qd[c] = solved[k];
-            }
-            return (qd, kept);
-        }
-        let jacobian = full.select_columns(columns.iter());
-        let rows = TwistPriority::rows(commanded);
-        let primary = &rows * &jacobian;
-        let primary_velocity = &rows * twist;
-        let secondary = DMatrix::from_fn(6, 6, |r, c| held[(r, c)]) * &jacobian;
-        let secondary_velocity = DVector::from_iterator(6, (held * twist).iter().copied());
-        let solution =
-            prioritized_least_squares(&primary, &primary_velocity, &secondary, &secondary_velocity);
-        let posture_of_columns =
-            DVector::from_iterator(columns.len(), columns.iter().map(|&c| to_posture[c]));
-        let solved = solution.joint_velocities + solution.null_projector * posture_of_columns;
-        for (k, &c) in columns.iter().enumerate() {
-            qd[c] = solved[k];
+            (solution + null_projector * posture)
+                .iter()
+                .copied()
+                .collect()
+        } else {
+            let jacobian = full.select_columns(columns.iter());
+            let rows = TwistPriority::rows(commanded);
+            let primary = &rows * &jacobian;
+            let primary_velocity = &rows * twist;
+            let secondary = DMatrix::from_fn(6, 6, |r, c| held[(r, c)]) * &jacobian;
+            let secondary_velocity = DVector::from_iterator(6, (held * twist).iter().copied());
+            let solution = prioritized_least_squares(
+                &primary,
+                &primary_velocity,
+                &secondary,
+                &secondary_velocity,
+            );
+            let posture =
+                DVector::from_iterator(columns.len(), columns.iter().map(|&c| to_posture[c]));
+            (solution.joint_velocities + solution.null_projector * posture)
+                .iter()
+                .copied()
+                .collect()
+        };
+        // The joints outside the solve keep their posture velocity (see above).
+        let mut qd = to_posture;
+        for (&c, v) in columns.iter().zip(solved) {
+            qd[c] = v;
         }
         (qd, kept)
     }

@@ -139,12 +139,7 @@ pub(crate) fn fuse_fixed_links(
     zero_frames: &BTreeMap<String, Isometry3<f64>>,
 ) -> Robot {
     let targets = fusion_targets(robot);
-    let index: BTreeMap<&str, usize> = robot
-        .links
-        .iter()
-        .enumerate()
-        .map(|(i, l)| (l.name.as_str(), i))
-        .collect();
+    let index = crate::urdf::link_index(robot);
     let mut fused = robot.clone();
     // Composed here in f64; the converter would compose them itself when it squeezes the empty
     // link, but through its own f32 poses.

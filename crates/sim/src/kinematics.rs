@@ -105,6 +105,21 @@ pub struct DampedInverse {
     pub rank: usize,
 }
 
+/// The damping λ² of a damped inverse with singular values `sigma`: `λ_min²`, plus
+/// `(1 − (σ_min/ε)²) λ_max²` when the smallest one above [`RANK_TOLERANCE`] is inside the
+/// singular region `ε =` [`PRIORITY_SINGULAR_REGION`].
+fn singular_damping(sigma: impl Iterator<Item = f64>) -> f64 {
+    let sigma_min = sigma
+        .filter(|s| *s > RANK_TOLERANCE)
+        .fold(f64::INFINITY, f64::min);
+    if sigma_min < PRIORITY_SINGULAR_REGION {
+        let r = sigma_min / PRIORITY_SINGULAR_REGION;
+        DLS_DAMPING_MIN.powi(2) + (1.0 - r * r) * DLS_DAMPING_MAX.powi(2)
+    } else {
+        DLS_DAMPING_MIN.powi(2)
+    }
+}
+
 /// The damped pseudo-inverse of `a` (m × n, any shape, m or n may be zero) and its null-space
 /// projector. The damping is `λ² = (1 − (σ_min/ε)²) λ_max²` when the smallest singular value
 /// above the rank tolerance, `σ_min`, is below `ε =` [`PRIORITY_SINGULAR_REGION`], with
@@ -133,17 +148,7 @@ pub fn damped_inverse(a: &DMatrix<f64>) -> DampedInverse {
         .iter()
         .map(|l| l.max(0.0).sqrt())
         .collect();
-    let sigma_min = sigma
-        .iter()
-        .copied()
-        .filter(|s| *s > RANK_TOLERANCE)
-        .fold(f64::INFINITY, f64::min);
-    let lambda2 = if sigma_min < PRIORITY_SINGULAR_REGION {
-        let r = sigma_min / PRIORITY_SINGULAR_REGION;
-        DLS_DAMPING_MIN.powi(2) + (1.0 - r * r) * DLS_DAMPING_MAX.powi(2)
-    } else {
-        DLS_DAMPING_MIN.powi(2)
-    };
+    let lambda2 = singular_damping(sigma.iter().copied());
     let mut inverse = DMatrix::zeros(n, m);
     let mut null_projector = DMatrix::identity(n, n);
     let mut rank = 0;
@@ -222,17 +227,7 @@ pub type JointProjector = SMatrix<f64, FIXED_SOLVE_JOINTS, FIXED_SOLVE_JOINTS>;
 fn damped_inverse_fixed(a: &TaskRows) -> (SMatrix<f64, FIXED_SOLVE_JOINTS, 6>, JointProjector) {
     let eigen = (a * a.transpose()).symmetric_eigen();
     let sigma = eigen.eigenvalues.map(|l| l.max(0.0).sqrt());
-    let sigma_min = sigma
-        .iter()
-        .copied()
-        .filter(|s| *s > RANK_TOLERANCE)
-        .fold(f64::INFINITY, f64::min);
-    let lambda2 = if sigma_min < PRIORITY_SINGULAR_REGION {
-        let r = sigma_min / PRIORITY_SINGULAR_REGION;
-        DLS_DAMPING_MIN.powi(2) + (1.0 - r * r) * DLS_DAMPING_MAX.powi(2)
-    } else {
-        DLS_DAMPING_MIN.powi(2)
-    };
+    let lambda2 = singular_damping(sigma.iter().copied());
     let mut inverse = SMatrix::<f64, FIXED_SOLVE_JOINTS, 6>::zeros();
     let mut null_projector = JointProjector::identity();
     for (k, s) in sigma.iter().copied().enumerate() {

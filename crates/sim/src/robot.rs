@@ -65,6 +65,12 @@ impl ActuatedJoint {
         }
     }
 
+    /// Whether the joint moves the tool in the arm's solve: on the chain to the tool, not a
+    /// finger, not a `<mimic>` follower.
+    pub(crate) fn moves_tool(&self) -> bool {
+        self.on_tool_chain && !self.is_finger && self.mimic.is_none()
+    }
+
     pub(crate) fn coord_index(&self) -> usize {
         if self.prismatic { 0 } else { 3 }
     }

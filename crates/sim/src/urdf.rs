@@ -497,14 +497,19 @@ pub(crate) fn zero_config_frames(robot: &Robot) -> BTreeMap<String, Isometry3<f6
     frames
 }
 
-/// Groups of links welded together by fixed joints, as a map from link to group id.
-pub(crate) fn fixed_clusters(robot: &Robot) -> BTreeMap<String, usize> {
-    let index: BTreeMap<&str, usize> = robot
+/// Every link's index in `robot.links`, by name.
+pub(crate) fn link_index(robot: &Robot) -> BTreeMap<&str, usize> {
+    robot
         .links
         .iter()
         .enumerate()
         .map(|(i, l)| (l.name.as_str(), i))
-        .collect();
+        .collect()
+}
+
+/// Groups of links welded together by fixed joints, as a map from link to group id.
+pub(crate) fn fixed_clusters(robot: &Robot) -> BTreeMap<String, usize> {
+    let index = link_index(robot);
     let mut parent: Vec<usize> = (0..robot.links.len()).collect();
     fn find(parent: &mut [usize], mut i: usize) -> usize {
         while parent[i] != i {

@@ -38,20 +38,24 @@ fn run(sim: &mut Sim, steps: usize) {
     }
 }
 
-#[test]
-fn gripper_grasps_and_lifts_a_peg() {
-    let mut sim = gripper_over_peg();
-    sim.command_gripper(0.06, 40.0).expect("has a gripper");
-    run(&mut sim, 300);
-    assert!((sim.gripper_width().expect("gripper") - 0.06).abs() < 1e-3);
-    // Down until the fingertips are 2 cm above the table, around the peg.
+/// Down until the fingertips are 2 cm above the table, around the peg, then still.
+fn lower_around_the_peg(sim: &mut Sim) {
     sim.command_tool_twist(Vector3::new(0.0, 0.0, -0.05), Vector3::zeros());
     while sim.tool_pose().translation.z > 0.03 {
         sim.step();
         assert!(sim.time_secs() < 5.0);
     }
     sim.hold();
-    run(&mut sim, 200);
+    run(sim, 200);
+}
+
+#[test]
+fn gripper_grasps_and_lifts_a_peg() {
+    let mut sim = gripper_over_peg();
+    sim.command_gripper(0.06, 40.0).expect("has a gripper");
+    run(&mut sim, 300);
+    assert!((sim.gripper_width().expect("gripper") - 0.06).abs() < 1e-3);
+    lower_around_the_peg(&mut sim);
     let squeeze_n = 20.0;
     sim.command_gripper(0.0, squeeze_n).expect("has a gripper");
     run(&mut sim, 500);
@@ -163,13 +167,7 @@ fn a_finger_squeezes_no_harder_than_its_effort_limit() {
     let mut sim = gripper_over_peg();
     sim.command_gripper(0.06, 40.0).expect("has a gripper");
     run(&mut sim, 300);
-    sim.command_tool_twist(Vector3::new(0.0, 0.0, -0.05), Vector3::zeros());
-    while sim.tool_pose().translation.z > 0.03 {
-        sim.step();
-        assert!(sim.time_secs() < 5.0);
-    }
-    sim.hold();
-    run(&mut sim, 200);
+    lower_around_the_peg(&mut sim);
     let effort_n = 12.0;
     for finger in [6, 7] {
         sim.set_joint_max_effort(finger, effort_n).expect("a joint");
