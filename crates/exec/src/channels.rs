@@ -31,7 +31,8 @@ impl ChannelBank {
 
     /// Measures every channel after a step and writes this tick's readings into `sensed`.
     pub fn update(&mut self, sim: &Sim, sensed: &mut Sensed) {
-        let mut readings = Vec::with_capacity(self.channels.len());
+        let mut readings = std::mem::take(&mut sensed.channels);
+        readings.clear();
         for (i, ch) in self.channels.iter().enumerate() {
             let (raw_n, touching) = measure(&ch.measure, sim, sensed);
             let filtered_n = match self.filtered[i] {

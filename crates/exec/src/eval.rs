@@ -47,7 +47,7 @@ impl Sensed {
     pub fn read(sim: &Sim) -> Sensed {
         let w = sim.wrench();
         let (v, omega) = sim.tool_twist();
-        let fingers = sim.finger_contacts();
+        let fingers = sim.finger_contacts().to_vec();
         Sensed {
             tick: sim.tick(),
             time_secs: sim.time_secs(),
@@ -59,7 +59,7 @@ impl Sensed {
             torque_at_tool_world_nm: w.torque_at_tool_world_nm,
             force_sensor_n: w.force_sensor_n,
             torque_sensor_nm: w.torque_sensor_nm,
-            contacts: sim.contacts(),
+            contacts: sim.contacts().to_vec(),
             gripper_force_n: squeeze(&fingers),
             fingers,
             gripper_width_m: sim.gripper_width(),
@@ -67,6 +67,30 @@ impl Sensed {
             joint_positions: sim.joint_positions(),
             channels: Vec::new(),
         }
+    }
+
+    /// [`Sensed::read`] into this one, reusing its vectors and strings (the 1 kHz loop's
+    /// reading: the same values, no allocation once the buffers have grown).
+    pub fn reread(&mut self, sim: &Sim) {
+        let w = sim.wrench();
+        let (v, omega) = sim.tool_twist();
+        self.tick = sim.tick();
+        self.time_secs = sim.time_secs();
+        self.world_from_tool = sim.tool_pose();
+        self.tool_velocity_mps = v;
+        self.tool_angular_radps = omega;
+        self.force_world_n = w.force_world_n;
+        self.torque_world_nm = w.torque_world_nm;
+        self.torque_at_tool_world_nm = w.torque_at_tool_world_nm;
+        self.force_sensor_n = w.force_sensor_n;
+        self.torque_sensor_nm = w.torque_sensor_nm;
+        sim.contacts().clone_into(&mut self.contacts);
+        sim.finger_contacts().clone_into(&mut self.fingers);
+        self.gripper_force_n = squeeze(&self.fingers);
+        self.gripper_width_m = sim.gripper_width();
+        self.gripper_axis_world = sim.gripper_axis_world();
+        sim.joint_positions_into(&mut self.joint_positions);
+        self.channels.clear();
     }
 
     pub fn tool_position(&self) -> Vector3<f64> {

@@ -267,8 +267,6 @@ impl<'p> Interp<'p> {
             sensed,
             events: &mut self.events,
         };
-        let mut scratch = Vec::new();
-        let samples = samples.unwrap_or(&mut scratch);
         if self.root.status == Status::Running {
             self.root.status = monitor(self.program, self.plans, &mut self.root, &mut ctx, samples);
         }
@@ -278,16 +276,28 @@ impl<'p> Interp<'p> {
     /// Commands of every running servo, in branch order, with the task.
     pub fn commands(&self, sim: &Sim, sensed: &Sensed) -> Vec<(TaskId, Command)> {
         let mut out = Vec::new();
-        collect_commands(&self.root, sim, sensed, &mut out);
+        self.commands_into(sim, sensed, &mut out);
         out
+    }
+
+    /// [`Interp::commands`] into `out`, in its own buffer (the 1 kHz loop's).
+    pub fn commands_into(&self, sim: &Sim, sensed: &Sensed, out: &mut Vec<(TaskId, Command)>) {
+        out.clear();
+        collect_commands(&self.root, sim, sensed, out);
     }
 
     /// Running servos and composites with their start time and timeout:
     /// (task, started_secs, timeout_secs).
     pub fn running(&self) -> Vec<(TaskId, f64)> {
         let mut out = Vec::new();
-        collect_running(&self.root, &mut out);
+        self.running_into(&mut out);
         out
+    }
+
+    /// [`Interp::running`] into `out`, in its own buffer.
+    pub fn running_into(&self, out: &mut Vec<(TaskId, f64)>) {
+        out.clear();
+        collect_running(&self.root, out);
     }
 }
 
@@ -533,7 +543,7 @@ fn monitor<'p>(
     plans: &'p Plans,
     proc: &mut Proc<'p>,
     ctx: &mut Ctx<'_>,
-    samples: &mut Vec<Monitored>,
+    mut samples: Option<&mut Vec<Monitored>>,
 ) -> Status {
     use taskgram_record::PredicateRole;
     // Composites first, outermost first.
@@ -548,12 +558,14 @@ fn monitor<'p>(
             let t = *task;
             let plan = plans.task(t);
             let verdict = eval(&plan.invariant, &ctx.env(*started_secs), invariant);
-            samples.push((
-                format!("I_{}", plan.name),
-                PredicateRole::Invariant,
-                verdict.value,
-                verdict.margin,
-            ));
+            if let Some(samples) = samples.as_deref_mut() {
+                samples.push((
+                    format!("I_{}", plan.name),
+                    PredicateRole::Invariant,
+                    verdict.value,
+                    verdict.margin,
+                ));
+            }
             if !verdict.value {
                 let name = plan.name.clone();
                 let detail = decided("inherited invariant: ", &verdict, "broke");
@@ -572,12 +584,14 @@ fn monitor<'p>(
             let plan = plans.task(s.task);
             let env = ctx.env_in(s.started_secs, s.servo.axes(ctx.sensed, ctx.sim));
             let verdict = eval(&plan.invariant, &env, &mut s.invariant);
-            samples.push((
-                format!("I_{}", plan.name),
-                PredicateRole::Invariant,
-                verdict.value,
-                verdict.margin,
-            ));
+            if let Some(samples) = samples.as_deref_mut() {
+                samples.push((
+                    format!("I_{}", plan.name),
+                    PredicateRole::Invariant,
+                    verdict.value,
+                    verdict.margin,
+                ));
+            }
             if !verdict.value {
                 let detail = decided("", &verdict, "broke");
                 ctx.emit_decided(
@@ -589,12 +603,14 @@ fn monitor<'p>(
                 return Status::Failed;
             }
             let verdict = eval(&plan.goal, &env, &mut s.goal);
-            samples.push((
-                format!("G_{}", plan.name),
-                PredicateRole::Goal,
-                verdict.value,
-                verdict.margin,
-            ));
+            if let Some(samples) = samples.as_deref_mut() {
+                samples.push((
+                    format!("G_{}", plan.name),
+                    PredicateRole::Goal,
+                    verdict.value,
+                    verdict.margin,
+                ));
+            }
             if verdict.value {
                 let detail = decided("", &verdict, "is false");
                 ctx.emit_decided(
@@ -610,7 +626,7 @@ fn monitor<'p>(
         Some(Frame::Par(branches)) => {
             for b in branches.iter_mut() {
                 if b.status == Status::Running {
-                    b.status = monitor(program, plans, b, ctx, samples);
+                    b.status = monitor(program, plans, b, ctx, samples.as_deref_mut());
                 }
             }
             Status::Running

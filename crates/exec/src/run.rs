@@ -124,7 +124,11 @@ pub struct Run<'s> {
     /// What the monitors found at the last tick, for its sample.
     monitored: Vec<Monitored>,
     /// The axes the servos commanded at the last tick, to check a new set once.
-    commanded_axes: Vec<(taskgram_language::TaskId, usize)>,
+    commanded_axes: mixing::CommandedAxes,
+    /// The servos' commands of this tick and the running tasks with their start times:
+    /// buffers kept from tick to tick.
+    commands: Vec<(taskgram_language::TaskId, crate::servo::Command)>,
+    running: Vec<(taskgram_language::TaskId, f64)>,
     sensed: Sensed,
     status: Status,
     end: Option<RunEnd>,
@@ -166,7 +170,9 @@ impl<'s> Run<'s> {
             channels,
             stats: RunStats::default(),
             published: 0,
-            commanded_axes: Vec::new(),
+            commanded_axes: mixing::CommandedAxes::new(),
+            commands: Vec::new(),
+            running: Vec::new(),
             monitored: Vec::new(),
             sensed,
             status,
@@ -246,16 +252,30 @@ impl<'s> Run<'s> {
         if let Some(end) = self.decided().or_else(|| self.time_limit()) {
             return Some(end);
         }
-        let commands = self.interp.commands(&self.sim, &self.sensed);
-        let mixed = mixing::mix(&commands);
+        let mut commands = std::mem::take(&mut self.commands);
+        self.interp
+            .commands_into(&self.sim, &self.sensed, &mut commands);
+        let end = self.tick_with_commands(recorder, step, &commands);
+        self.commands = commands;
+        end
+    }
+
+    /// The rest of a tick, once the servos have given `commands`.
+    fn tick_with_commands(
+        &mut self,
+        recorder: &mut dyn Recorder,
+        step: &mut dyn FnMut(&mut Sim) -> Result<(), SimError>,
+        commands: &[(taskgram_language::TaskId, crate::servo::Command)],
+    ) -> Option<RunEnd> {
+        let mixed = mixing::mix(commands);
         let plans = &self.scenario.plans;
-        if let Some(message) = divergence::runaway_command(&commands, &mixed, plans, &self.sim) {
+        if let Some(message) = divergence::runaway_command(commands, &mixed, plans, &self.sim) {
             return Some(RunEnd::Diverged { message });
         }
         // A new set of commanded axes (a servo started): can the arm do them from here?
         if mixed.commanded_axes != self.commanded_axes {
             self.commanded_axes.clone_from(&mixed.commanded_axes);
-            if let Some(m) = mixing::uncontrollable(&commands, &mixed, plans, &self.sim) {
+            if let Some(m) = mixing::uncontrollable(commands, &mixed, plans, &self.sim) {
                 return Some(RunEnd::SimError(m));
             }
         }
@@ -274,19 +294,19 @@ impl<'s> Run<'s> {
                 message: e.to_string(),
             });
         }
-        self.sensed = Sensed::read(&self.sim);
+        self.sensed.reread(&self.sim);
         self.channels.update(&self.sim, &mut self.sensed);
         if let Some(message) = divergence::diverged(&self.sensed, &self.sim) {
             return Some(RunEnd::Diverged { message });
         }
-        self.monitor();
         let logged = self.opts.log_every > 0 && self.sim.tick().is_multiple_of(self.opts.log_every);
+        self.monitor(logged);
         if self.opts.keep_samples {
             let sample = StatSample::of(&self.sensed, self.running_names());
             self.stats.samples.push(sample);
         }
         if logged {
-            let servo_commands = mixing::servo_commands(&commands, &self.scenario.plans);
+            let servo_commands = mixing::servo_commands(commands, &self.scenario.plans);
             self.log_tick(recorder, servo_commands);
         }
         None
@@ -316,10 +336,11 @@ impl<'s> Run<'s> {
 
     /// A servo or composite past its timeout, or the run past its limit (within half a
     /// step, so that a limit of N steps takes N steps).
-    fn time_limit(&self) -> Option<RunEnd> {
+    fn time_limit(&mut self) -> Option<RunEnd> {
         let now = self.sim.time_secs();
         let half_step = 0.5 * self.sim.dt_secs();
-        for (t, started) in self.interp.running() {
+        self.interp.running_into(&mut self.running);
+        for &(t, started) in &self.running {
             let task = self.scenario.plans.task(t);
             if let Some(limit) = task.timeout_secs
                 && now - started >= limit - half_step
@@ -337,12 +358,12 @@ impl<'s> Run<'s> {
         })
     }
 
-    /// Goals and invariants of what runs, then the interpreter's zero-time work.
-    fn monitor(&mut self) {
+    /// Goals and invariants of what runs, then the interpreter's zero-time work. The
+    /// predicates' samples are kept for the recording on a `logged` tick only.
+    fn monitor(&mut self, logged: bool) {
         self.monitored.clear();
-        let mut status = self
-            .interp
-            .monitor(&self.sim, &self.sensed, Some(&mut self.monitored));
+        let samples = logged.then_some(&mut self.monitored);
+        let mut status = self.interp.monitor(&self.sim, &self.sensed, samples);
         if status == Status::Running {
             status = self.interp.advance(&self.sim, &self.sensed);
         }

@@ -35,6 +35,7 @@
 //! On a free direction the pose loop's reference follows the tool, so no error builds up there.
 
 use nalgebra::{DMatrix, DVector, Isometry3, Vector3, Vector6};
+use smallvec::SmallVec;
 
 use crate::convert::f32_of;
 use crate::error::{SimError, invalid};
@@ -78,11 +79,15 @@ pub const POSTURE_GAIN_PER_S: f64 = 2.0;
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct TwistPriority {
     /// The directions the task commands: solved first.
-    pub commanded: Vec<Vector6<f64>>,
+    pub commanded: Directions,
     /// The directions the task releases: neither commanded nor held; the pose loop's
     /// reference follows the tool along them.
-    pub free: Vec<Vector6<f64>>,
+    pub free: Directions,
 }
+
+/// Twist directions: at most six independent ones, kept on the stack (a twist command is
+/// built, mixed and sent every tick).
+pub type Directions = SmallVec<[Vector6<f64>; 6]>;
 
 impl TwistPriority {
     /// The rows of the directions, one per row (k × 6).
@@ -98,6 +103,8 @@ impl TwistPriority {
 
 /// What the arm's joints (all but the fingers) are told to do, held until the next command.
 #[derive(Debug, Clone)]
+// One per world, replaced in place each tick: the twist's directions stay on the stack.
+#[allow(clippy::large_enum_variant)]
 pub(crate) enum ArmCommand {
     /// Every joint at this velocity, rad/s or m/s, in [`Sim::joint_names`] order.
     JointVelocity(Vec<f64>),
@@ -130,6 +137,22 @@ pub(crate) struct Controller {
     pub(crate) posture: Vec<f64>,
     /// Whether the scenario gave the posture (else it is the start configuration).
     pub(crate) posture_given: bool,
+    /// The servo update's per-joint vectors, kept between ticks.
+    pub(crate) scratch: ServoScratch,
+}
+
+/// The per-joint vectors of one servo update ([`Sim::apply_commands`]), [`Sim::joint_names`]
+/// order: cleared and refilled every tick, their buffers kept.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct ServoScratch {
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    max_velocity: Vec<f64>,
+    limits: Vec<Option<[f64; 2]>>,
+    /// The gripper command's goal and effort cap for the joint, and whether it touches.
+    gripper: Vec<(Option<(f64, f64)>, bool)>,
+    /// Position and velocity target and effort cap.
+    targets: Vec<(f64, f64, f64)>,
 }
 
 impl Controller {
@@ -142,6 +165,7 @@ impl Controller {
             gravity_compensation: true,
             posture,
             posture_given,
+            scratch: ServoScratch::default(),
         }
     }
 }
@@ -492,111 +516,112 @@ impl Sim {
     /// Turns the held commands into servo targets and writes them into the multibody: the
     /// part of a step before the physics.
     pub(crate) fn apply_commands(&mut self) {
+        // The per-joint vectors are the controller's, reused from tick to tick: no
+        // allocation in the 1 kHz loop.
+        let mut s = std::mem::take(&mut self.control.scratch);
+        self.servo_targets(&mut s);
+        self.control.scratch = s;
+    }
+
+    /// [`Sim::apply_commands`] with its per-joint vectors in `s`.
+    fn servo_targets(&mut self, s: &mut ServoScratch) {
         let dt = self.dt_secs;
-        let q = self.joint_positions();
         let n = self.robot.joints.len();
-        let mut qd = match &self.control.arm {
-            ArmCommand::JointVelocity(v) => v.clone(),
-            ArmCommand::ToolTwist { .. } => vec![0.0; n],
-        };
-        if let ArmCommand::ToolTwist {
-            linear_mps,
-            angular_radps,
-            reference,
-            priority,
-        } = self.control.arm.clone()
-            && !self.plain_dls_suffices(&priority)
-        {
-            let current = self.tool_pose();
-            let reference = integrate_twist(&reference, &linear_mps, &angular_radps, dt);
-            let (solution, reference) = self.prioritized_twist(
-                &current,
-                reference,
-                &Vector6::new(
-                    linear_mps.x,
-                    linear_mps.y,
-                    linear_mps.z,
-                    angular_radps.x,
-                    angular_radps.y,
-                    angular_radps.z,
-                ),
-                &priority,
-                &q,
-            );
-            qd = solution;
-            self.control.arm = ArmCommand::ToolTwist {
+        self.joint_positions_into(&mut s.q);
+        let q = &s.q;
+        let qd = &mut s.qd;
+        qd.clear();
+        let mut kept_reference = None;
+        match &self.control.arm {
+            ArmCommand::JointVelocity(v) => qd.extend_from_slice(v),
+            ArmCommand::ToolTwist {
                 linear_mps,
                 angular_radps,
                 reference,
                 priority,
-            };
-        } else if let ArmCommand::ToolTwist {
-            linear_mps,
-            angular_radps,
-            reference,
-            priority,
-        } = self.control.arm.clone()
-        {
-            let current = self.tool_pose();
-            let mut reference = integrate_twist(&reference, &linear_mps, &angular_radps, dt);
-            let (mut dp, mut dr) = pose_error(&current, &reference);
-            let (max_dp, max_dr) = MAX_CARTESIAN_ERROR;
-            if dp.norm() > max_dp {
-                dp *= max_dp / dp.norm();
-                reference.translation.vector = current.translation.vector + dp;
+            } => {
+                let current = self.tool_pose();
+                let mut reference = integrate_twist(reference, linear_mps, angular_radps, dt);
+                if self.plain_dls_suffices(priority) {
+                    let (mut dp, mut dr) = pose_error(&current, &reference);
+                    let (max_dp, max_dr) = MAX_CARTESIAN_ERROR;
+                    if dp.norm() > max_dp {
+                        dp *= max_dp / dp.norm();
+                        reference.translation.vector = current.translation.vector + dp;
+                    }
+                    if dr.norm() > max_dr {
+                        dr *= max_dr / dr.norm();
+                        reference.rotation =
+                            nalgebra::UnitQuaternion::from_scaled_axis(dr) * current.rotation;
+                    }
+                    let twist = Vector6::new(
+                        linear_mps.x + CARTESIAN_GAIN_PER_S * dp.x,
+                        linear_mps.y + CARTESIAN_GAIN_PER_S * dp.y,
+                        linear_mps.z + CARTESIAN_GAIN_PER_S * dp.z,
+                        angular_radps.x + CARTESIAN_GAIN_PER_S * dr.x,
+                        angular_radps.y + CARTESIAN_GAIN_PER_S * dr.y,
+                        angular_radps.z + CARTESIAN_GAIN_PER_S * dr.z,
+                    );
+                    let solution = damped_least_squares(&self.tool_jacobian(), &twist);
+                    qd.extend(solution.iter().copied());
+                    kept_reference = Some(reference);
+                } else {
+                    let feedforward = Vector6::new(
+                        linear_mps.x,
+                        linear_mps.y,
+                        linear_mps.z,
+                        angular_radps.x,
+                        angular_radps.y,
+                        angular_radps.z,
+                    );
+                    let (solution, kept) =
+                        self.prioritized_twist(&current, reference, &feedforward, priority, q);
+                    qd.extend_from_slice(&solution);
+                    kept_reference = Some(kept);
+                }
             }
-            if dr.norm() > max_dr {
-                dr *= max_dr / dr.norm();
-                reference.rotation =
-                    nalgebra::UnitQuaternion::from_scaled_axis(dr) * current.rotation;
-            }
-            let twist = Vector6::new(
-                linear_mps.x + CARTESIAN_GAIN_PER_S * dp.x,
-                linear_mps.y + CARTESIAN_GAIN_PER_S * dp.y,
-                linear_mps.z + CARTESIAN_GAIN_PER_S * dp.z,
-                angular_radps.x + CARTESIAN_GAIN_PER_S * dr.x,
-                angular_radps.y + CARTESIAN_GAIN_PER_S * dr.y,
-                angular_radps.z + CARTESIAN_GAIN_PER_S * dr.z,
-            );
-            let solution = damped_least_squares(&self.tool_jacobian(), &twist);
-            qd = solution.iter().copied().collect();
-            self.control.arm = ArmCommand::ToolTwist {
-                linear_mps,
-                angular_radps,
-                reference,
-                priority,
-            };
         }
-        let max_velocity: Vec<f64> = self.robot.joints.iter().map(|j| j.max_velocity).collect();
-        let limits = self.joint_limits();
+        if let (Some(kept), ArmCommand::ToolTwist { reference, .. }) =
+            (kept_reference, &mut self.control.arm)
+        {
+            *reference = kept;
+        }
+        let joints = &self.robot.joints;
+        s.max_velocity.clear();
+        s.max_velocity.extend(joints.iter().map(|j| j.max_velocity));
+        s.limits.clear();
+        s.limits.extend(joints.iter().map(|j| j.limits));
         // Fingers follow the gripper command, not the arm's.
-        for (v, joint) in qd.iter_mut().zip(&self.robot.joints) {
+        for (v, joint) in qd.iter_mut().zip(joints) {
             if joint.is_finger {
                 *v = 0.0;
             }
         }
-        saturate_joint_velocities(&mut qd, &max_velocity, &q, &limits, LIMIT_MARGIN);
+        saturate_joint_velocities(qd, &s.max_velocity, q, &s.limits, LIMIT_MARGIN);
 
         let omega = 2.0 * std::f64::consts::PI * SERVO_FREQUENCY_HZ;
         let (stiffness, damping) = (omega * omega, 2.0 * SERVO_DAMPING_RATIO * omega);
-        let gripper_goals: Vec<Option<(f64, f64)>> = (0..n).map(|i| self.gripper_goal(i)).collect();
-        let touching: Vec<bool> = (0..n).map(|i| self.finger_touches(i)).collect();
+        s.gripper.clear();
+        s.gripper
+            .extend((0..n).map(|i| (self.gripper_goal(i), self.finger_touches(i))));
         let handle = self.robot.joint_handle;
         let Some((mb, _)) = self.world.multibody_joints.get_mut(handle) else {
             return;
         };
-        let mut targets = Vec::with_capacity(n);
+        let targets = &mut s.targets;
+        targets.clear();
         for (i, joint) in self.robot.joints.iter_mut().enumerate() {
             let mut max_effort = joint.max_effort;
             if joint.is_finger {
                 joint.target_vel = 0.0;
-                if let Some((goal, squeeze)) = gripper_goals[i] {
+                let (goal, touching) = s.gripper[i];
+                if let Some((goal, squeeze)) = goal {
                     joint.target_pos = gripper_target(
                         joint.target_pos,
                         goal,
                         q[i],
                         joint.max_velocity,
-                        touching[i],
+                        touching,
                         dt,
                     );
                     max_effort = max_effort.min(squeeze);
@@ -626,7 +651,9 @@ impl Sim {
                 self.robot.joints[i].target_vel = targets[i].1;
             }
         }
-        for (joint, (target_pos, target_vel, max_effort)) in self.robot.joints.iter().zip(targets) {
+        for (joint, &(target_pos, target_vel, max_effort)) in
+            self.robot.joints.iter().zip(&*targets)
+        {
             if let Some(link) = mb.link_mut(joint.link_id) {
                 let axis = joint.axis();
                 link.joint.data.set_motor(

@@ -176,8 +176,8 @@ mod world;
 
 pub use bounds::Bounds;
 pub use control::{
-    CARTESIAN_GAIN_PER_S, LIMIT_MARGIN, MAX_CARTESIAN_ERROR, MAX_SERVO_LEAD, POSTURE_GAIN_PER_S,
-    SERVO_DAMPING_RATIO, SERVO_FREQUENCY_HZ, TwistPriority,
+    CARTESIAN_GAIN_PER_S, Directions, LIMIT_MARGIN, MAX_CARTESIAN_ERROR, MAX_SERVO_LEAD,
+    POSTURE_GAIN_PER_S, SERVO_DAMPING_RATIO, SERVO_FREQUENCY_HZ, TwistPriority,
 };
 pub use error::SimError;
 pub use fixture::FixtureSpec;

@@ -6,7 +6,7 @@
 //! Joint vectors everywhere follow [`Sim::joint_names`]: the URDF's revolute, continuous and
 //! prismatic joints in file order.
 
-use std::collections::{BTreeMap, HashMap, HashSet};
+use std::collections::{BTreeMap, HashSet};
 use std::path::{Path, PathBuf};
 
 use nalgebra::{DMatrix, Isometry3, Vector3};
@@ -140,7 +140,7 @@ impl RobotModel {
         world: &mut PhysicsWorld,
         spec: &WorldSpec,
         base_dir: &Path,
-        collider_names: &mut HashMap<ColliderHandle, String>,
+        collider_names: &mut crate::sim::ColliderNames,
     ) -> Result<RobotModel, SimError> {
         let rs = &spec.robot;
         let resolved = urdf::load(
@@ -612,16 +612,16 @@ impl Sim {
     /// positions, or a revolute jaw's chord `2·r·sin(Δθ/2)` (`gripper.rs`), the same width
     /// [`Sim::command_gripper`] takes.
     pub fn gripper_width(&self) -> Option<f64> {
-        let q = self.joint_positions();
-        match self.robot.gripper? {
-            Gripper::Jaw(jaw) => Some(jaw.width_m(q[jaw.joint])),
+        let gripper = self.robot.gripper?;
+        let mb = self.multibody();
+        let joints = &self.robot.joints;
+        match gripper {
+            Gripper::Jaw(jaw) => Some(jaw.width_m(joint_position(mb, &joints[jaw.joint]))),
             Gripper::Fingers => Some(
-                self.robot
-                    .joints
+                joints
                     .iter()
-                    .zip(&q)
-                    .filter(|(j, _)| j.is_finger)
-                    .map(|(_, q)| *q)
+                    .filter(|j| j.is_finger)
+                    .map(|j| joint_position(mb, j))
                     .sum(),
             ),
         }
@@ -663,25 +663,27 @@ impl Sim {
 
     /// Joint positions, rad or m.
     pub fn joint_positions(&self) -> Vec<f64> {
+        let mut q = Vec::with_capacity(self.robot.joints.len());
+        self.joint_positions_into(&mut q);
+        q
+    }
+
+    /// [`Sim::joint_positions`] into `q`, in its own buffer.
+    pub fn joint_positions_into(&self, q: &mut Vec<f64>) {
         let mb = self.multibody();
-        self.robot
-            .joints
-            .iter()
-            .map(|j| {
-                mb.link(j.link_id)
-                    .map_or(0.0, |l| f64::from(l.joint.coords()[j.coord_index()]))
-            })
-            .collect()
+        q.clear();
+        q.extend(self.robot.joints.iter().map(|j| joint_position(mb, j)));
     }
 
     /// Joint velocities, rad/s or m/s.
     pub fn joint_velocities(&self) -> Vec<f64> {
+        self.joint_velocities_iter().collect()
+    }
+
+    /// [`Sim::joint_velocities`] one by one, without a vector.
+    pub fn joint_velocities_iter(&self) -> impl Iterator<Item = f64> + '_ {
         let v = self.multibody().generalized_velocity();
-        self.robot
-            .joints
-            .iter()
-            .map(|j| f64::from(v[j.dof]))
-            .collect()
+        self.robot.joints.iter().map(move |j| f64::from(v[j.dof]))
     }
 
     /// Position limits per joint (`None` for continuous joints).
@@ -732,6 +734,12 @@ impl Sim {
     pub(crate) fn link_pose(&self, frame: &LinkFrame) -> Isometry3<f64> {
         self.body_pose(frame.body) * frame.body_from_link
     }
+}
+
+/// Joint `j`'s position in the multibody, rad or m (0 for a link the multibody lacks).
+fn joint_position(mb: &Multibody, j: &ActuatedJoint) -> f64 {
+    mb.link(j.link_id)
+        .map_or(0.0, |l| f64::from(l.joint.coords()[j.coord_index()]))
 }
 
 #[cfg(test)]

@@ -6,6 +6,7 @@ use std::collections::BTreeMap;
 use nalgebra::{Isometry3, Vector3, Vector6};
 use rapier3d::geometry::ColliderHandle;
 use rapier3d::pipeline::PhysicsWorld;
+use smallvec::SmallVec;
 
 use crate::convert::vec_to_na;
 use crate::error::SimError;
@@ -67,7 +68,7 @@ impl Wrench {
 }
 
 /// A named thing touching the tool (the links beyond the F/T sensor).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct ToolContact {
     /// The object's name, or the robot link's name if the tool touches the robot itself.
     pub object: String,
@@ -89,7 +90,7 @@ pub struct ObjectContact {
 }
 
 /// A named thing touching one gripper finger.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct FingerContact {
     /// The finger's joint name (e.g. `finger_left_joint`).
     pub finger: String,
@@ -205,13 +206,13 @@ impl Sim {
 
     /// What touches the tool (the links beyond the sensor) after the last step, one entry per
     /// object, sorted by name.
-    pub fn contacts(&self) -> Vec<ToolContact> {
-        self.sensors.tool_contacts.clone()
+    pub fn contacts(&self) -> &[ToolContact] {
+        &self.sensors.tool_contacts
     }
 
     /// What touches each gripper finger after the last step (empty without a gripper).
-    pub fn finger_contacts(&self) -> Vec<FingerContact> {
-        self.sensors.finger_contacts.clone()
+    pub fn finger_contacts(&self) -> &[FingerContact] {
+        &self.sensors.finger_contacts
     }
 
     /// What touches a named object after the last step, one entry per other body (objects and
@@ -257,8 +258,10 @@ impl Sim {
             (self.tool_pose().translation.vector - origin).cross(&applied_force_world_n);
         // The gripper's fingers (or jaw) are on the tool side: each finger's own contacts are
         // summed in the same pass over the tool's colliders, a finger excluding only its own
-        // colliders (it feels the other finger), the wrench all of the tool's.
-        let fingers: Vec<(&str, &[ColliderHandle])> = self
+        // colliders (it feels the other finger), the wrench all of the tool's. The sums are
+        // kept on the stack and keyed by borrowed names: no allocation in the 1 kHz loop
+        // unless a tick touches more than a handful of objects.
+        let fingers: SmallVec<[(&str, &[ColliderHandle]); 4]> = self
             .robot
             .joints
             .iter()
@@ -268,10 +271,12 @@ impl Sim {
                 Some((j.name.as_str(), rb.colliders()))
             })
             .collect();
-        let mut per_finger: Vec<BTreeMap<&str, f64>> = vec![BTreeMap::new(); fingers.len()];
-        // Keyed by borrowed names: no allocation per contact point in the 1 kHz loop.
-        let mut per_object: BTreeMap<&str, (f64, Vector3<f64>)> = BTreeMap::new();
+        // (finger, object, normal force) and (object, normal force, force-weighted normal),
+        // each key once, summed in contact order.
+        let mut per_finger: SmallVec<[(usize, &str, f64); 8]> = SmallVec::new();
+        let mut per_object: SmallVec<[(&str, f64, Vector3<f64>); 8]> = SmallVec::new();
         let tool_side = &self.robot.tool_colliders;
+        let names = &self.collider_names;
         for &tool in tool_side {
             let finger = fingers.iter().position(|(_, own)| own.contains(&tool));
             let exclude = finger.map_or(tool_side.as_slice(), |f| fingers[f].1);
@@ -280,9 +285,16 @@ impl Sim {
                 tool,
                 exclude,
                 |other, impulse_on_tool, normal_impulse, normal_into_tool, point| {
-                    let name = self.collider_names.get(&other).map_or("?", String::as_str);
+                    let name = names.get(&other).map_or("?", String::as_str);
                     if let Some(f) = finger {
-                        *per_finger[f].entry(name).or_insert(0.0) += normal_impulse * inv_dt;
+                        let sum = match per_finger.iter_mut().find(|e| e.0 == f && e.1 == name) {
+                            Some(e) => &mut e.2,
+                            None => {
+                                per_finger.push((f, name, 0.0));
+                                &mut per_finger.last_mut().expect("just pushed").2
+                            }
+                        };
+                        *sum += normal_impulse * inv_dt;
                         if tool_side.contains(&other) {
                             return;
                         }
@@ -290,34 +302,39 @@ impl Sim {
                     let f = impulse_on_tool * inv_dt;
                     force += f;
                     torque += (point - origin).cross(&f);
-                    let entry = per_object.entry(name).or_insert((0.0, Vector3::zeros()));
-                    entry.0 += normal_impulse * inv_dt;
-                    entry.1 += normal_into_tool * normal_impulse;
+                    let entry = match per_object.iter_mut().position(|e| e.0 == name) {
+                        Some(i) => &mut per_object[i],
+                        None => {
+                            per_object.push((name, 0.0, Vector3::zeros()));
+                            per_object.last_mut().expect("just pushed")
+                        }
+                    };
+                    entry.1 += normal_impulse * inv_dt;
+                    entry.2 += normal_into_tool * normal_impulse;
                 },
             );
         }
-        let finger_contacts: Vec<FingerContact> = fingers
-            .iter()
-            .zip(per_finger)
-            .flat_map(|((finger, _), sums)| {
-                sums.into_iter()
-                    .filter(|(_, f)| *f > 0.0)
-                    .map(|(object, normal_force_n)| FingerContact {
-                        finger: (*finger).to_string(),
-                        object: object.to_string(),
-                        normal_force_n,
-                    })
-            })
-            .collect();
-        self.sensors.tool_contacts = per_object
-            .into_iter()
-            .filter(|(_, (f, _))| *f > 0.0)
-            .map(|(object, (normal_force_n, weighted))| ToolContact {
-                object: object.to_string(),
-                normal_force_n,
-                normal_world: weighted.try_normalize(1e-12).unwrap_or_else(Vector3::zeros),
-            })
-            .collect();
+        // Fingers in joint order, objects by name; only what pushes.
+        per_finger.sort_unstable_by(|a, b| (a.0, a.1).cmp(&(b.0, b.1)));
+        refill(
+            &mut self.sensors.finger_contacts,
+            per_finger.iter().filter(|e| e.2 > 0.0),
+            |c, &(f, object, normal_force_n)| {
+                set_str(&mut c.finger, fingers[f].0);
+                set_str(&mut c.object, object);
+                c.normal_force_n = normal_force_n;
+            },
+        );
+        per_object.sort_unstable_by(|a, b| a.0.cmp(b.0));
+        refill(
+            &mut self.sensors.tool_contacts,
+            per_object.iter().filter(|e| e.1 > 0.0),
+            |c, &(object, normal_force_n, weighted)| {
+                set_str(&mut c.object, object);
+                c.normal_force_n = normal_force_n;
+                c.normal_world = weighted.try_normalize(1e-12).unwrap_or_else(Vector3::zeros);
+            },
+        );
 
         let to_sensor = sensor_pose.rotation.inverse();
         let f_s = to_sensor * force;
@@ -332,9 +349,31 @@ impl Sim {
             measured.fixed_rows::<3>(0).into_owned(),
             measured.fixed_rows::<3>(3).into_owned(),
         );
-
-        self.sensors.finger_contacts = finger_contacts;
     }
+}
+
+/// Makes `out` hold one element per item, each set by `set` from its item, reusing the
+/// elements (and their strings' buffers) already there.
+fn refill<T: Default, I>(
+    out: &mut Vec<T>,
+    items: impl Iterator<Item = I>,
+    set: impl Fn(&mut T, I),
+) {
+    let mut n = 0;
+    for item in items {
+        if n == out.len() {
+            out.push(T::default());
+        }
+        set(&mut out[n], item);
+        n += 1;
+    }
+    out.truncate(n);
+}
+
+/// `s = value`, in `s`'s own buffer.
+fn set_str(s: &mut String, value: &str) {
+    s.clear();
+    s.push_str(value);
 }
 
 /// Calls `f(other_collider, impulse_on_ours, normal_impulse, normal_into_ours, point)` for every

@@ -6,7 +6,7 @@
 //! `geometry.rs`. A step is always the same three stages, in this order: the servo update and
 //! any push on the tool, rapier's step, then the tick and every sensor reading.
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use nalgebra::{Isometry3, Vector3};
@@ -27,6 +27,10 @@ use crate::world::ObjectEntry;
 /// Natural frequency of contacts between two dynamic bodies (fingers and a grasped peg), Hz.
 pub const DYNAMIC_CONTACT_FREQUENCY_HZ: f64 = 120.0;
 
+/// Each collider's name: its object's, or its robot link's. Looked up for every contact point
+/// the sensors sum, hence the fixed, fast hash.
+pub(crate) type ColliderNames = rustc_hash::FxHashMap<ColliderHandle, String>;
+
 /// A simulated robot arm in a world of named objects. See the crate docs for an example.
 pub struct Sim {
     pub(crate) world: PhysicsWorld,
@@ -35,7 +39,7 @@ pub struct Sim {
     pub(crate) robot: RobotModel,
     pub(crate) objects: BTreeMap<String, ObjectEntry>,
     /// The name of every collider: its object's, or its robot link's.
-    pub(crate) collider_names: HashMap<ColliderHandle, String>,
+    pub(crate) collider_names: ColliderNames,
     pub(crate) control: Controller,
     pub(crate) sensors: Sensors,
     /// The push on the tool point during the next step ([`Sim::apply_tool_force`]).
@@ -91,7 +95,7 @@ impl Sim {
         // speed-up that leaves contacts stale by centimetres. A peg sliding into a hole with
         // 0.5 mm of clearance then stops on the points it had with the rim before it entered.
         world.integration_parameters.contact_recycling = false;
-        let mut collider_names = HashMap::new();
+        let mut collider_names = ColliderNames::default();
         let robot = RobotModel::load(&mut world, spec, base_dir, &mut collider_names)?;
         if let Some(srdf) = &spec.robot.srdf {
             let (path, pairs) = srdf::read(srdf, base_dir)?;

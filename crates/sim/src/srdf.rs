@@ -12,10 +12,10 @@
 //! of its own and a filter without its partners' bits; every other collider keeps the default
 //! groups (all bits), so links and world objects still collide as before.
 
-use std::collections::{BTreeMap, BTreeSet, HashMap};
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
-use rapier3d::geometry::{ColliderHandle, Group, InteractionGroups, InteractionTestMode};
+use rapier3d::geometry::{Group, InteractionGroups, InteractionTestMode};
 use rapier3d::pipeline::PhysicsWorld;
 
 use crate::error::SimError;
@@ -95,7 +95,7 @@ pub(crate) fn apply(
     world: &mut PhysicsWorld,
     path: &Path,
     pairs: &[DisabledPair],
-    collider_links: &HashMap<ColliderHandle, String>,
+    collider_links: &crate::sim::ColliderNames,
     urdf_links: &BTreeSet<&str>,
 ) -> Result<(), SimError> {
     let error = |pair: &DisabledPair, message: String| SimError::Srdf {

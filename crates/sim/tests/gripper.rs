@@ -60,7 +60,7 @@ fn gripper_grasps_and_lifts_a_peg() {
     sim.command_gripper(0.0, squeeze_n).expect("has a gripper");
     run(&mut sim, 500);
     let width = sim.gripper_width().expect("gripper");
-    let contacts = sim.finger_contacts();
+    let contacts = sim.finger_contacts().to_vec();
     println!("width {width:.4} m, finger contacts {contacts:?}");
     assert!(
         (width - 0.03).abs() < 2e-3,
@@ -175,7 +175,7 @@ fn a_finger_squeezes_no_harder_than_its_effort_limit() {
     // Asked to squeeze with 40 N, the fingers' motors give at most their 12 N.
     sim.command_gripper(0.0, 40.0).expect("has a gripper");
     run(&mut sim, 600);
-    let contacts = sim.finger_contacts();
+    let contacts = sim.finger_contacts().to_vec();
     assert_eq!(contacts.len(), 2, "{contacts:?}");
     for c in &contacts {
         assert!(

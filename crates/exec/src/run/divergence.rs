@@ -52,9 +52,8 @@ pub(crate) fn diverged(s: &Sensed, sim: &Sim) -> Option<String> {
             s.tick, s.time_secs
         ));
     }
-    let qd = sim.joint_velocities();
-    if let Some((i, v)) = qd
-        .iter()
+    if let Some((i, v)) = sim
+        .joint_velocities_iter()
         .enumerate()
         .find(|(_, v)| !v.is_finite() || v.abs() > RUNAWAY_JOINT_SPEED_RADPS)
     {

@@ -28,8 +28,11 @@ pub(crate) struct Mixed {
     pub priority: TwistPriority,
     /// Which task commands which axis of its frame (the commanded directions, named), for
     /// the check that the arm can do them when they change.
-    pub commanded_axes: Vec<(TaskId, usize)>,
+    pub commanded_axes: CommandedAxes,
 }
+
+/// `(task, axis of its frame)` per commanded direction: at most six, on the stack.
+pub(crate) type CommandedAxes = smallvec::SmallVec<[(TaskId, usize); 6]>;
 
 /// Merges the servos' commands per axis; later servos win an axis two command (which the
 /// static check rules out between parallel branches).
@@ -144,13 +147,13 @@ pub(crate) fn uncontrollable(
 impl Mixed {
     /// Sends the command to the simulator: the joint velocities or the tool twist, then
     /// the gripper's (held open once a fault has made it let go).
-    pub(crate) fn apply(&self, sim: &mut Sim, gripper_released: bool) -> Result<(), SimError> {
+    pub(crate) fn apply(self, sim: &mut Sim, gripper_released: bool) -> Result<(), SimError> {
         match &self.joints {
             Some(q) => sim.command_joint_velocities(q)?,
             None => sim.command_tool_twist_with(
                 Vector3::new(self.twist[0], self.twist[1], self.twist[2]),
                 Vector3::new(self.twist[3], self.twist[4], self.twist[5]),
-                self.priority.clone(),
+                self.priority,
             ),
         }
         match (gripper_released, self.gripper) {

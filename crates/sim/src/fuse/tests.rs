@@ -364,7 +364,7 @@ fn pressing_on_the_table_reads_the_same_wrench_fused_or_not() {
         for _ in 0..300 {
             sim.step();
         }
-        let contacts: Vec<String> = sim.contacts().into_iter().map(|c| c.object).collect();
+        let contacts: Vec<String> = sim.contacts().iter().map(|c| c.object.clone()).collect();
         (steps, sim.wrench(), contacts)
     };
     let (steps0, w0, c0) = press(false);
