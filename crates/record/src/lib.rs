@@ -42,6 +42,7 @@ pub mod rerun_sink;
 #[cfg(feature = "mcap")]
 pub mod signals;
 pub mod synthetic;
+pub mod threaded;
 
 #[cfg(feature = "mcap")]
 pub use mcap_sink::McapRecorder;
@@ -52,6 +53,7 @@ pub use read::{RecordedRun, read_trace};
 pub use rerun_sink::{RerunRecorder, spawn_viewer};
 #[cfg(feature = "mcap")]
 pub use signals::{Signals, ToolPose, read_signals};
+pub use threaded::Threaded;
 
 /// Why a recorder could not write, or a recording could not be read.
 #[derive(Debug, thiserror::Error)]
@@ -108,6 +110,11 @@ pub trait Recorder {
     fn begin(&mut self, header: &RunHeader) -> Result<(), RecordError>;
     fn event(&mut self, event: &EventRecord) -> Result<(), RecordError>;
     fn tick(&mut self, sample: &TickSample) -> Result<(), RecordError>;
+    /// [`Recorder::tick`] with the sample handed over, for a recorder that keeps it (one
+    /// that sends it to another thread, [`Threaded`]); the others need not implement it.
+    fn tick_owned(&mut self, sample: TickSample) -> Result<(), RecordError> {
+        self.tick(&sample)
+    }
     /// Close the files properly; after this the recorder is done.
     fn finish(&mut self, summary: &RunSummary) -> Result<(), RecordError>;
 }

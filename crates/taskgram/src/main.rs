@@ -413,7 +413,7 @@ fn run(command: Command, color: bool) -> Result<i32, InputError> {
                 ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::Relaxed));
             let mut recorder = run_cmd::recorders(&cfg)?;
             // Without a sink, no tick is logged: the per-tick samples are not even built.
-            let log_every = if recorder.sinks.is_empty() {
+            let log_every = if recorder.is_empty() {
                 0
             } else {
                 cfg.log_every

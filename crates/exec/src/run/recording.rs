@@ -94,7 +94,7 @@ impl Recording {
             monitored,
             active,
         );
-        let r = recorder.tick(&s);
+        let r = recorder.tick_owned(s);
         self.keep(r);
     }
 

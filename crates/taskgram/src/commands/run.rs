@@ -9,7 +9,8 @@ use std::time::{Duration, Instant};
 use taskgram_exec::Sim;
 use taskgram_exec::{Run, RunOptions, RunReport, Scenario, TraceEvent};
 use taskgram_record::{
-    EventRecord, Fanout, McapRecorder, PropertyVerdict, Recorder, RerunRecorder,
+    EventRecord, Fanout, McapRecorder, PropertyVerdict, RecordError, Recorder, RerunRecorder,
+    RunHeader, RunSummary, Threaded, TickSample,
 };
 
 #[derive(Debug, Clone)]
@@ -29,19 +30,59 @@ pub struct Finished {
     pub wall_secs: f64,
 }
 
+/// The recordings a run writes: none, or its MCAP and `.rrd` files on a thread of their own
+/// ([`Threaded`]), so that encoding and writing them overlaps the simulation.
+#[derive(Debug, Default)]
+pub struct Recordings {
+    recorder: Option<Threaded>,
+}
+
+impl Recordings {
+    /// Whether no file is recorded (a run then logs no tick at all).
+    pub fn is_empty(&self) -> bool {
+        self.recorder.is_none()
+    }
+}
+
+impl Recorder for Recordings {
+    fn begin(&mut self, header: &RunHeader) -> Result<(), RecordError> {
+        self.recorder.as_mut().map_or(Ok(()), |r| r.begin(header))
+    }
+    fn event(&mut self, event: &EventRecord) -> Result<(), RecordError> {
+        self.recorder.as_mut().map_or(Ok(()), |r| r.event(event))
+    }
+    fn tick(&mut self, sample: &TickSample) -> Result<(), RecordError> {
+        self.recorder.as_mut().map_or(Ok(()), |r| r.tick(sample))
+    }
+    fn tick_owned(&mut self, sample: TickSample) -> Result<(), RecordError> {
+        self.recorder
+            .as_mut()
+            .map_or(Ok(()), |r| r.tick_owned(sample))
+    }
+    fn finish(&mut self, summary: &RunSummary) -> Result<(), RecordError> {
+        self.recorder.as_mut().map_or(Ok(()), |r| r.finish(summary))
+    }
+}
+
 /// Open the requested recordings.
-pub fn recorders(cfg: &RunConfig) -> Result<Fanout, crate::InputError> {
+pub fn recorders(cfg: &RunConfig) -> Result<Recordings, crate::InputError> {
+    let other = |e: RecordError| crate::InputError::Other(e.to_string());
     let mut fan = Fanout::default();
     if let Some(p) = &cfg.mcap {
-        let r = McapRecorder::create(p).map_err(|e| crate::InputError::Other(e.to_string()))?;
-        fan.sinks.push(Box::new(r));
+        fan.sinks
+            .push(Box::new(McapRecorder::create(p).map_err(other)?));
     }
     if let Some(p) = &cfg.rrd {
-        let r = RerunRecorder::create(p, "taskgram")
-            .map_err(|e| crate::InputError::Other(e.to_string()))?;
-        fan.sinks.push(Box::new(r));
+        fan.sinks.push(Box::new(
+            RerunRecorder::create(p, "taskgram").map_err(other)?,
+        ));
     }
-    Ok(fan)
+    if fan.sinks.is_empty() {
+        return Ok(Recordings::default());
+    }
+    Ok(Recordings {
+        recorder: Some(Threaded::spawn(fan).map_err(other)?),
+    })
 }
 
 /// Run in a world built beforehand ([`Scenario::build_sim`], whose errors are bad input), so
