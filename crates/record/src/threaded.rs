@@ -208,6 +208,8 @@ mod tests {
         calls: Arc<Mutex<Vec<String>>>,
         fail_tick: Option<u64>,
         fail_finish: bool,
+        /// Names the recorder in its errors.
+        name: &'static str,
     }
 
     impl Recorder for Log {
@@ -235,7 +237,7 @@ mod tests {
                 .unwrap()
                 .push(format!("finish {}", s.outcome));
             if self.fail_finish {
-                return Err(stopped("finish failed".into()));
+                return Err(stopped(format!("{} finish failed", self.name)));
             }
             Ok(())
         }
@@ -305,6 +307,34 @@ mod tests {
         // After finish the recording is closed: a tick is refused, a second finish is a no-op.
         assert!(threaded.tick_owned(synthetic::sample(5, DT)).is_err());
         assert!(threaded.finish(&synthetic::summary(5, DT)).is_ok());
+    }
+
+    #[test]
+    fn a_fanout_finishes_every_sink_and_returns_the_first_error_in_sink_order() {
+        let failing = Log {
+            fail_finish: true,
+            name: "first",
+            ..Log::default()
+        };
+        let (first, second) = (Arc::clone(&failing.calls), Arc::new(Mutex::new(Vec::new())));
+        let good = Log {
+            calls: Arc::clone(&second),
+            ..Log::default()
+        };
+        let also_failing = Log {
+            fail_finish: true,
+            name: "third",
+            ..Log::default()
+        };
+        let mut fan = crate::Fanout::default();
+        fan.sinks.push(Box::new(failing));
+        fan.sinks.push(Box::new(good));
+        fan.sinks.push(Box::new(also_failing));
+        let err = fan.finish(&synthetic::summary(1, DT)).unwrap_err();
+        assert!(err.to_string().contains("first finish failed"), "{err}");
+        for calls in [first, second] {
+            assert_eq!(*calls.lock().unwrap(), ["finish failure"]);
+        }
     }
 
     #[test]
