@@ -73,10 +73,10 @@ impl Sensed {
     /// reading: the same values, no allocation once the buffers have grown).
     pub fn reread(&mut self, sim: &Sim) {
         let w = sim.wrench();
-        let (v, omega) = sim.tool_twist();
+        self.world_from_tool = sim.tool_pose();
+        let (v, omega) = sim.tool_twist_at(&self.world_from_tool);
         self.tick = sim.tick();
         self.time_secs = sim.time_secs();
-        self.world_from_tool = sim.tool_pose();
         self.tool_velocity_mps = v;
         self.tool_angular_radps = omega;
         self.force_world_n = w.force_world_n;

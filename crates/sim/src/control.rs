@@ -207,7 +207,7 @@ impl Sim {
         self.command_tool_twist_with(
             linear_mps_world,
             angular_radps_world,
-            TwistPriority::default(),
+            &TwistPriority::default(),
         );
     }
 
@@ -218,18 +218,31 @@ impl Sim {
         &mut self,
         linear_mps_world: Vector3<f64>,
         angular_radps_world: Vector3<f64>,
-        priority: TwistPriority,
+        priority: &TwistPriority,
     ) {
-        let reference = match &self.control.arm {
-            ArmCommand::ToolTwist { reference, .. } => *reference,
-            ArmCommand::JointVelocity(_) => self.tool_pose(),
-        };
-        self.control.arm = ArmCommand::ToolTwist {
-            linear_mps: linear_mps_world,
-            angular_radps: angular_radps_world,
-            reference,
-            priority,
-        };
+        match &mut self.control.arm {
+            // Held from tick to tick: updated in place, its reference kept.
+            ArmCommand::ToolTwist {
+                linear_mps,
+                angular_radps,
+                priority: held,
+                ..
+            } => {
+                *linear_mps = linear_mps_world;
+                *angular_radps = angular_radps_world;
+                // Field by field: only the directions there are are copied.
+                held.commanded.clone_from(&priority.commanded);
+                held.free.clone_from(&priority.free);
+            }
+            ArmCommand::JointVelocity(_) => {
+                self.control.arm = ArmCommand::ToolTwist {
+                    linear_mps: linear_mps_world,
+                    angular_radps: angular_radps_world,
+                    reference: self.tool_pose(),
+                    priority: priority.clone(),
+                };
+            }
+        }
     }
 
     /// How many independent tool motions the arm has along `directions` (world, as in
@@ -445,7 +458,7 @@ impl Sim {
         // followers and joints off the tool chain have zero columns): smaller matrices in the
         // 1 kHz loop, the same solution. Their null space is their own, so each of them gets
         // its posture velocity unchanged, as a zero column of the whole solve would.
-        let full = self.tool_jacobian();
+        let full = self.tool_jacobian_at(current);
         let columns: Vec<usize> = self
             .robot
             .joints
@@ -562,7 +575,7 @@ impl Sim {
                         angular_radps.y + CARTESIAN_GAIN_PER_S * dr.y,
                         angular_radps.z + CARTESIAN_GAIN_PER_S * dr.z,
                     );
-                    let solution = damped_least_squares(&self.tool_jacobian(), &twist);
+                    let solution = damped_least_squares(&self.tool_jacobian_at(&current), &twist);
                     qd.extend(solution.iter().copied());
                     kept_reference = Some(reference);
                 } else {

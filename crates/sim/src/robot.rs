@@ -577,7 +577,12 @@ impl Sim {
 
     /// The tool point's linear velocity and the tool's angular velocity, world frame.
     pub fn tool_twist(&self) -> (Vector3<f64>, Vector3<f64>) {
-        let point = self.tool_pose().translation.vector;
+        self.tool_twist_at(&self.tool_pose())
+    }
+
+    /// [`Sim::tool_twist`] with the tool's pose now, [`Sim::tool_pose`], already at hand.
+    pub fn tool_twist_at(&self, tool_pose: &Isometry3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+        let point = tool_pose.translation.vector;
         self.world.bodies.get(self.robot.tool.body).map_or(
             (Vector3::zeros(), Vector3::zeros()),
             |rb| {
@@ -694,7 +699,12 @@ impl Sim {
     /// The 6 × n geometric Jacobian of the tool point in the world frame (linear rows first);
     /// columns follow [`Sim::joint_names`], zero for joints not between base and tool.
     pub fn tool_jacobian(&self) -> DMatrix<f64> {
-        let point = self.tool_pose().translation.vector;
+        self.tool_jacobian_at(&self.tool_pose())
+    }
+
+    /// [`Sim::tool_jacobian`] with the tool's pose now, [`Sim::tool_pose`], already at hand.
+    pub(crate) fn tool_jacobian_at(&self, tool_pose: &Isometry3<f64>) -> DMatrix<f64> {
+        let point = tool_pose.translation.vector;
         let mut jacobian = DMatrix::zeros(6, self.robot.joints.len());
         for (c, joint) in self.robot.joints.iter().enumerate() {
             if !joint.on_tool_chain {

@@ -147,13 +147,13 @@ pub(crate) fn uncontrollable(
 impl Mixed {
     /// Sends the command to the simulator: the joint velocities or the tool twist, then
     /// the gripper's (held open once a fault has made it let go).
-    pub(crate) fn apply(self, sim: &mut Sim, gripper_released: bool) -> Result<(), SimError> {
+    pub(crate) fn apply(&self, sim: &mut Sim, gripper_released: bool) -> Result<(), SimError> {
         match &self.joints {
             Some(q) => sim.command_joint_velocities(q)?,
             None => sim.command_tool_twist_with(
                 Vector3::new(self.twist[0], self.twist[1], self.twist[2]),
                 Vector3::new(self.twist[3], self.twist[4], self.twist[5]),
-                self.priority,
+                &self.priority,
             ),
         }
         match (gripper_released, self.gripper) {
