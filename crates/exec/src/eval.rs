@@ -11,7 +11,7 @@ use taskgram_sim::{FingerContact, Sim, ToolContact};
 
 /// What the sensors say this tick, read once and shared by every predicate
 /// and servo.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct Sensed {
     pub tick: u64,
     pub time_secs: f64,
@@ -45,28 +45,9 @@ impl Sensed {
     /// The sensors' state after the last step; the channels are left empty for the run's
     /// [`crate::channels::ChannelBank`] to fill.
     pub fn read(sim: &Sim) -> Sensed {
-        let w = sim.wrench();
-        let (v, omega) = sim.tool_twist();
-        let fingers = sim.finger_contacts().to_vec();
-        Sensed {
-            tick: sim.tick(),
-            time_secs: sim.time_secs(),
-            world_from_tool: sim.tool_pose(),
-            tool_velocity_mps: v,
-            tool_angular_radps: omega,
-            force_world_n: w.force_world_n,
-            torque_world_nm: w.torque_world_nm,
-            torque_at_tool_world_nm: w.torque_at_tool_world_nm,
-            force_sensor_n: w.force_sensor_n,
-            torque_sensor_nm: w.torque_sensor_nm,
-            contacts: sim.contacts().to_vec(),
-            gripper_force_n: squeeze(&fingers),
-            fingers,
-            gripper_width_m: sim.gripper_width(),
-            gripper_axis_world: sim.gripper_axis_world(),
-            joint_positions: sim.joint_positions(),
-            channels: Vec::new(),
-        }
+        let mut sensed = Sensed::default();
+        sensed.reread(sim);
+        sensed
     }
 
     /// [`Sensed::read`] into this one, reusing its vectors and strings (the 1 kHz loop's

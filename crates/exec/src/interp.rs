@@ -323,6 +323,25 @@ fn choose<'p>(program: &'p Program, plans: &Plans, n: NtId, ctx: &Ctx<'_>) -> &'
     alts.first().map(|a| a.elements.as_slice()).unwrap_or(&[])
 }
 
+/// Keeps a predicate's verdict for the recording as `prefix` + the task's name (`I_P`,
+/// `G_P`), when this tick's samples are kept at all.
+fn record_sample(
+    samples: Option<&mut Vec<Monitored>>,
+    prefix: &str,
+    task: &str,
+    role: taskgram_record::PredicateRole,
+    verdict: &Verdict<'_>,
+) {
+    if let Some(samples) = samples {
+        samples.push((
+            format!("{prefix}{task}"),
+            role,
+            verdict.value,
+            verdict.margin,
+        ));
+    }
+}
+
 fn label(program: &Program, prefix: &str, t: TaskId) -> String {
     format!("{prefix}{}", program.task(t).name)
 }
@@ -558,14 +577,13 @@ fn monitor<'p>(
             let t = *task;
             let plan = plans.task(t);
             let verdict = eval(&plan.invariant, &ctx.env(*started_secs), invariant);
-            if let Some(samples) = samples.as_deref_mut() {
-                samples.push((
-                    format!("I_{}", plan.name),
-                    PredicateRole::Invariant,
-                    verdict.value,
-                    verdict.margin,
-                ));
-            }
+            record_sample(
+                samples.as_deref_mut(),
+                "I_",
+                &plan.name,
+                PredicateRole::Invariant,
+                &verdict,
+            );
             if !verdict.value {
                 let name = plan.name.clone();
                 let detail = decided("inherited invariant: ", &verdict, "broke");
@@ -584,14 +602,13 @@ fn monitor<'p>(
             let plan = plans.task(s.task);
             let env = ctx.env_in(s.started_secs, s.servo.axes(ctx.sensed, ctx.sim));
             let verdict = eval(&plan.invariant, &env, &mut s.invariant);
-            if let Some(samples) = samples.as_deref_mut() {
-                samples.push((
-                    format!("I_{}", plan.name),
-                    PredicateRole::Invariant,
-                    verdict.value,
-                    verdict.margin,
-                ));
-            }
+            record_sample(
+                samples.as_deref_mut(),
+                "I_",
+                &plan.name,
+                PredicateRole::Invariant,
+                &verdict,
+            );
             if !verdict.value {
                 let detail = decided("", &verdict, "broke");
                 ctx.emit_decided(
@@ -603,14 +620,13 @@ fn monitor<'p>(
                 return Status::Failed;
             }
             let verdict = eval(&plan.goal, &env, &mut s.goal);
-            if let Some(samples) = samples.as_deref_mut() {
-                samples.push((
-                    format!("G_{}", plan.name),
-                    PredicateRole::Goal,
-                    verdict.value,
-                    verdict.margin,
-                ));
-            }
+            record_sample(
+                samples.as_deref_mut(),
+                "G_",
+                &plan.name,
+                PredicateRole::Goal,
+                &verdict,
+            );
             if verdict.value {
                 let detail = decided("", &verdict, "is false");
                 ctx.emit_decided(

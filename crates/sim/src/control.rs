@@ -45,6 +45,7 @@ use crate::kinematics::{
     integrate_twist, pose_error, prioritized_least_squares, prioritized_least_squares_fixed,
     saturate_joint_velocities,
 };
+use crate::robot::ActuatedJoint;
 use crate::sim::Sim;
 
 /// Natural frequency of the joint position servos, Hz. Rapier's multibody motors are implicit
@@ -137,6 +138,10 @@ pub(crate) struct Controller {
     pub(crate) posture: Vec<f64>,
     /// Whether the scenario gave the posture (else it is the start configuration).
     pub(crate) posture_given: bool,
+    /// Each joint's velocity limit and position limits, [`Sim::joint_names`] order: the URDF's,
+    /// fixed once the robot is loaded.
+    max_velocity: Vec<f64>,
+    limits: Vec<Option<[f64; 2]>>,
     /// The servo update's per-joint vectors, kept between ticks.
     pub(crate) scratch: ServoScratch,
 }
@@ -147,8 +152,6 @@ pub(crate) struct Controller {
 pub(crate) struct ServoScratch {
     q: Vec<f64>,
     qd: Vec<f64>,
-    max_velocity: Vec<f64>,
-    limits: Vec<Option<[f64; 2]>>,
     /// The gripper command's goal and effort cap for the joint, and whether it touches.
     gripper: Vec<(Option<(f64, f64)>, bool)>,
     /// Position and velocity target and effort cap.
@@ -158,13 +161,19 @@ pub(crate) struct ServoScratch {
 impl Controller {
     /// Every joint held still (zero velocity), no gripper command, gravity compensated; the
     /// posture `posture`, given by the scenario or not.
-    pub(crate) fn new(posture: Vec<f64>, posture_given: bool) -> Controller {
+    pub(crate) fn new(
+        posture: Vec<f64>,
+        posture_given: bool,
+        joints: &[ActuatedJoint],
+    ) -> Controller {
         Controller {
             arm: ArmCommand::JointVelocity(vec![0.0; posture.len()]),
             gripper: None,
             gravity_compensation: true,
             posture,
             posture_given,
+            max_velocity: joints.iter().map(|j| j.max_velocity).collect(),
+            limits: joints.iter().map(|j| j.limits).collect(),
             scratch: ServoScratch::default(),
         }
     }
@@ -599,18 +608,14 @@ impl Sim {
         {
             *reference = kept;
         }
-        let joints = &self.robot.joints;
-        s.max_velocity.clear();
-        s.max_velocity.extend(joints.iter().map(|j| j.max_velocity));
-        s.limits.clear();
-        s.limits.extend(joints.iter().map(|j| j.limits));
         // Fingers follow the gripper command, not the arm's.
-        for (v, joint) in qd.iter_mut().zip(joints) {
+        for (v, joint) in qd.iter_mut().zip(&self.robot.joints) {
             if joint.is_finger {
                 *v = 0.0;
             }
         }
-        saturate_joint_velocities(qd, &s.max_velocity, q, &s.limits, LIMIT_MARGIN);
+        let control = &self.control;
+        saturate_joint_velocities(qd, &control.max_velocity, q, &control.limits, LIMIT_MARGIN);
 
         let omega = 2.0 * std::f64::consts::PI * SERVO_FREQUENCY_HZ;
         let (stiffness, damping) = (omega * omega, 2.0 * SERVO_DAMPING_RATIO * omega);

@@ -114,6 +114,7 @@ impl Sim {
             Some(p) => p.clone(),
             None => robot.joints.iter().map(|j| j.target_pos).collect(),
         };
+        let control = Controller::new(posture, spec.robot.posture.is_some(), &robot.joints);
         let mut sim = Sim {
             world,
             dt_secs: spec.dt_secs,
@@ -121,7 +122,7 @@ impl Sim {
             robot,
             objects: BTreeMap::new(),
             collider_names,
-            control: Controller::new(posture, spec.robot.posture.is_some()),
+            control,
             sensors: Sensors::new(&spec.sensor, spec.dt_secs),
             tool_force_world_n: Vector3::zeros(),
             object_torques: Vec::new(),
