@@ -203,7 +203,12 @@ impl Sim {
 
     /// The part of a step after rapier's: the tick and every sensor reading.
     fn after_physics(&mut self) {
-        if let Some(rb) = self.world.bodies.get_mut(self.robot.tool.body) {
+        // Only a step that pushed on the tool has a force to take off it: `get_mut` marks the
+        // body as changed by the user, and rapier's next step would then re-examine it (its
+        // island, its colliders) although nothing about it changed.
+        if self.tool_force_world_n != Vector3::zeros()
+            && let Some(rb) = self.world.bodies.get_mut(self.robot.tool.body)
+        {
             // `add_force_at_point` adds a torque about the body's centre of mass too, and
             // rapier keeps user forces and torques until they are reset, each on its own.
             rb.reset_forces(false);
