@@ -22,8 +22,9 @@
 //!
 //! A six-joint arm asked to move every direction of the twist (nothing [`TwistPriority::free`],
 //! no [`crate::RobotSpec::posture`]) takes plain damped least squares
-//! ([`damped_least_squares`]): with a square Jacobian any split of the directions gives the same
-//! exact solution, and this path is the one every bundled scenario's trace was recorded with.
+//! ([`crate::kinematics::damped_least_squares`]): with a square Jacobian any split of the
+//! directions gives the same exact solution, and this path is the one every bundled
+//! scenario's trace was recorded with.
 //! Every other arm and command takes the prioritized solve
 //! ([`crate::kinematics::prioritized_least_squares`], after Siciliano and Slotine 1991): the
 //! directions the task commands ([`TwistPriority::commanded`]) first, the ones it only holds
@@ -41,7 +42,7 @@ use crate::convert::f32_of;
 use crate::error::{SimError, invalid};
 use crate::gripper::Gripper;
 use crate::kinematics::{
-    FIXED_SOLVE_JOINTS, JointVector, TaskRows, damped_inverse, damped_least_squares,
+    FIXED_SOLVE_JOINTS, JointVector, TaskRows, damped_inverse, damped_least_squares_into,
     integrate_twist, pose_error, prioritized_least_squares, prioritized_least_squares_fixed,
     saturate_joint_velocities,
 };
@@ -156,6 +157,9 @@ pub(crate) struct ServoScratch {
     gripper: Vec<(Option<(f64, f64)>, bool)>,
     /// Position and velocity target and effort cap.
     targets: Vec<(f64, f64, f64)>,
+    /// The tool Jacobian and the plain damped least squares' joint velocities.
+    jacobian: DMatrix<f64>,
+    solution: DVector<f64>,
 }
 
 impl Controller {
@@ -584,8 +588,9 @@ impl Sim {
                         angular_radps.y + CARTESIAN_GAIN_PER_S * dr.y,
                         angular_radps.z + CARTESIAN_GAIN_PER_S * dr.z,
                     );
-                    let solution = damped_least_squares(&self.tool_jacobian_at(&current), &twist);
-                    qd.extend(solution.iter().copied());
+                    self.tool_jacobian_into(&current, &mut s.jacobian);
+                    damped_least_squares_into(&s.jacobian, &twist, &mut s.solution);
+                    qd.extend(s.solution.iter().copied());
                     kept_reference = Some(reference);
                 } else {
                     let feedforward = Vector6::new(

@@ -63,6 +63,18 @@ pub const DLS_MANIPULABILITY_THRESHOLD: f64 = 2e-3;
 /// the manipulability `sqrt(det(J Jᵀ))` (cheaper than an SVD every millisecond), so the motion
 /// there slows down instead of exploding.
 pub fn damped_least_squares(jacobian: &DMatrix<f64>, twist: &Vector6<f64>) -> DVector<f64> {
+    let mut qd = DVector::zeros(jacobian.ncols());
+    damped_least_squares_into(jacobian, twist, &mut qd);
+    qd
+}
+
+/// [`damped_least_squares`] written into `qd`, resized to the Jacobian's columns if it is not:
+/// the servo update keeps one vector from tick to tick.
+pub fn damped_least_squares_into(
+    jacobian: &DMatrix<f64>,
+    twist: &Vector6<f64>,
+    qd: &mut DVector<f64>,
+) {
     // J Jᵀ summed column by column into a fixed 6 × 6: no heap matrix in the 1 kHz loop.
     let mut jjt = Matrix6::zeros();
     for c in 0..jacobian.ncols() {
@@ -82,7 +94,10 @@ pub fn damped_least_squares(jacobian: &DMatrix<f64>, twist: &Vector6<f64>) -> DV
     let y = damped
         .cholesky()
         .map_or_else(Vector6::zeros, |c| c.solve(twist));
-    jacobian.tr_mul(&y)
+    if qd.len() != jacobian.ncols() {
+        *qd = DVector::zeros(jacobian.ncols());
+    }
+    jacobian.tr_mul_to(&y, qd);
 }
 
 /// Singular values at or below this count as zero: for the rank of a task's rows and for the

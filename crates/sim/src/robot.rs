@@ -704,8 +704,25 @@ impl Sim {
 
     /// [`Sim::tool_jacobian`] with the tool's pose now, [`Sim::tool_pose`], already at hand.
     pub(crate) fn tool_jacobian_at(&self, tool_pose: &Isometry3<f64>) -> DMatrix<f64> {
-        let point = tool_pose.translation.vector;
         let mut jacobian = DMatrix::zeros(6, self.robot.joints.len());
+        self.tool_jacobian_into(tool_pose, &mut jacobian);
+        jacobian
+    }
+
+    /// [`Sim::tool_jacobian_at`] written into `jacobian`, resized to 6 × joints if it is not:
+    /// the servo update keeps one matrix from tick to tick.
+    pub(crate) fn tool_jacobian_into(
+        &self,
+        tool_pose: &Isometry3<f64>,
+        jacobian: &mut DMatrix<f64>,
+    ) {
+        let point = tool_pose.translation.vector;
+        let n = self.robot.joints.len();
+        if jacobian.shape() == (6, n) {
+            jacobian.fill(0.0);
+        } else {
+            *jacobian = DMatrix::zeros(6, n);
+        }
         for (c, joint) in self.robot.joints.iter().enumerate() {
             if !joint.on_tool_chain {
                 continue;
@@ -730,7 +747,6 @@ impl Sim {
                 jacobian.column_mut(c).fill(0.0);
             }
         }
-        jacobian
     }
 
     pub(crate) fn multibody(&self) -> &Multibody {
@@ -819,5 +835,29 @@ mod tests {
         let again = sim.try_step().expect_err("still failed");
         assert_eq!(again.to_string(), err.to_string());
         assert_eq!(sim.tick(), 0);
+    }
+
+    #[test]
+    fn the_jacobian_written_into_a_kept_matrix_is_the_fresh_one() {
+        // The servo update keeps one matrix from tick to tick: what the last tick (or a matrix
+        // of another shape) left in it must not leak into this tick's Jacobian.
+        let spec = WorldSpec::ur5e_probe_over_table();
+        let mut sim = Sim::new(&spec, Path::new(".")).expect("the bundled world loads");
+        let mut kept = nalgebra::DMatrix::from_element(3, 9, 7.0);
+        for posture in [
+            [0.0, -1.68, 2.17, -2.06, -1.57, 0.0],
+            [0.4, -1.2, 1.6, -1.9, -1.2, 0.8],
+        ] {
+            let handle = sim.robot.joint_handle;
+            set_initial_configuration(&mut sim.world, handle, &mut sim.robot.joints, &posture)
+                .expect("the multibody is there");
+            sim.refresh_queries();
+            let pose = sim.tool_pose();
+            sim.tool_jacobian_into(&pose, &mut kept);
+            let fresh = sim.tool_jacobian_at(&pose);
+            assert_eq!(kept.shape(), (6, 6));
+            assert_eq!(kept, fresh);
+            assert!(fresh.norm() > 0.1, "a real Jacobian, not zeros: {fresh}");
+        }
     }
 }

@@ -68,7 +68,7 @@ impl Wrench {
 }
 
 /// A named thing touching the tool (the links beyond the F/T sensor).
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, PartialEq, Default)]
 pub struct ToolContact {
     /// The object's name, or the robot link's name if the tool touches the robot itself.
     pub object: String,
@@ -89,8 +89,27 @@ pub struct ObjectContact {
     pub normal_force_n: f64,
 }
 
+// `Clone` by hand for both: the derived `clone_from` allocates a new name, and the executor
+// copies the contacts into its readings every tick (`<[T]>::clone_into`, which calls
+// `clone_from` on the elements already there).
+impl Clone for ToolContact {
+    fn clone(&self) -> Self {
+        ToolContact {
+            object: self.object.clone(),
+            normal_force_n: self.normal_force_n,
+            normal_world: self.normal_world,
+        }
+    }
+
+    fn clone_from(&mut self, source: &Self) {
+        self.object.clone_from(&source.object);
+        self.normal_force_n = source.normal_force_n;
+        self.normal_world = source.normal_world;
+    }
+}
+
 /// A named thing touching one gripper finger.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, PartialEq, Default)]
 pub struct FingerContact {
     /// The finger's joint name (e.g. `finger_left_joint`).
     pub finger: String,
@@ -98,6 +117,22 @@ pub struct FingerContact {
     pub object: String,
     /// Sum of the normal contact forces, N.
     pub normal_force_n: f64,
+}
+
+impl Clone for FingerContact {
+    fn clone(&self) -> Self {
+        FingerContact {
+            finger: self.finger.clone(),
+            object: self.object.clone(),
+            normal_force_n: self.normal_force_n,
+        }
+    }
+
+    fn clone_from(&mut self, source: &Self) {
+        self.finger.clone_from(&source.finger);
+        self.object.clone_from(&source.object);
+        self.normal_force_n = source.normal_force_n;
+    }
 }
 
 /// Filter, noise and bias state of the sensor, advanced once per step.
