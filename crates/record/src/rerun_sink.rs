@@ -30,8 +30,7 @@
 //! The per-tick data (transforms, the force arrow, force, joint and margin
 //! scalars) is buffered and sent column-wise with
 //! [`RecordingStream::send_columns`], one chunk per entity every
-//! [`BATCH_ROWS`] logged ticks or [`BATCH_SECS`] of simulated time (the first
-//! batches shorter, [`FIRST_BATCH_SECS`]),
+//! [`BATCH_ROWS`] logged ticks or [`BATCH_SECS`] of simulated time,
 //! whichever comes first, and when the recording finishes. Logging row by
 //! row cost a serialization, a size computation and a channel send per
 //! entity per tick (see `BENCHMARKS.md`, § record). Events and changes of
@@ -77,18 +76,6 @@ pub const BATCH_ROWS: usize = 10000;
 /// with 10 s batches (and [`TOOL_PATH_EVERY_SECS`] at 1 s) it grows 21 KiB/s,
 /// with 60 s batches 9.5 KiB/s but a larger buffer (BENCHMARKS.md, "600 s").
 pub const BATCH_SECS: f64 = 10.0;
-/// The first batch's span, simulated seconds; each later batch spans twice the one
-/// before, up to [`BATCH_SECS`] (1, 2, 4, 8, then 10 s). The sink's thread encodes a batch
-/// while the run goes on, so that a short run does not wait at its end for all its ticks
-/// to be encoded at once; a long run sends three more chunks per entity than at a steady
-/// [`BATCH_SECS`].
-pub const FIRST_BATCH_SECS: f64 = 1.0;
-
-/// The span of batch `sent` (counted from 0), simulated seconds: [`FIRST_BATCH_SECS`]
-/// doubled `sent` times, at most [`BATCH_SECS`].
-fn batch_secs(sent: u32) -> f64 {
-    (FIRST_BATCH_SECS * 2f64.powi(sent.min(16).cast_signed())).min(BATCH_SECS)
-}
 /// The timeline of simulated time.
 pub const TIMELINE_SIM_TIME: &str = "sim_time";
 /// The timeline of control ticks.
@@ -127,8 +114,6 @@ pub struct RerunRecorder {
     /// makes it active.
     graph_nodes: Vec<(String, [f32; 2], Option<String>)>,
     last_tick: (u64, f64),
-    /// Batches of per-tick data sent so far ([`batch_secs`]).
-    batches_sent: u32,
 }
 
 /// Per-tick data not yet sent; the vectors keep their capacity between batches.
@@ -276,7 +261,6 @@ impl RerunRecorder {
             active_tasks: None,
             graph_nodes: Vec::new(),
             last_tick: (0, 0.0),
-            batches_sent: 0,
         })
     }
 
@@ -311,7 +295,6 @@ impl RerunRecorder {
     fn send_pending(&mut self) -> Result<(), RecordError> {
         let result = self.try_send_pending();
         self.pending.clear();
-        self.batches_sent = self.batches_sent.saturating_add(1);
         result
     }
 
@@ -685,7 +668,7 @@ impl Recorder for RerunRecorder {
         let batch_full = p.ticks.len() >= BATCH_ROWS
             || p.times_secs
                 .first()
-                .is_some_and(|t0| sample.time_secs - t0 >= batch_secs(self.batches_sent));
+                .is_some_and(|t0| sample.time_secs - t0 >= BATCH_SECS);
         if batch_full {
             self.send_pending()?;
         }
@@ -809,18 +792,4 @@ pub fn spawn_viewer_with_search_path(
             viewer: viewer.display().to_string(),
             source,
         })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::{BATCH_SECS, FIRST_BATCH_SECS, batch_secs};
-
-    #[test]
-    fn batches_start_short_and_double_up_to_the_steady_span() {
-        let spans: Vec<f64> = (0..7).map(batch_secs).collect();
-        assert_eq!(spans, [1.0, 2.0, 4.0, 8.0, 10.0, 10.0, 10.0]);
-        assert_eq!(batch_secs(0), FIRST_BATCH_SECS);
-        // However many batches a long run sends, the span stays the steady one.
-        assert_eq!(batch_secs(u32::MAX), BATCH_SECS);
-    }
 }
