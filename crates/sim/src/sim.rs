@@ -204,8 +204,8 @@ impl Sim {
     /// The part of a step after rapier's: the tick and every sensor reading.
     fn after_physics(&mut self) {
         // Only a step that pushed on the tool has a force to take off it: `get_mut` marks the
-        // body as changed by the user, and rapier's next step would then re-examine it (its
-        // island, its colliders) although nothing about it changed.
+        // body as changed by the user, and rapier's next step would then bump its active-set
+        // epoch and rebuild its solver's joint layout, although nothing about the body changed.
         if self.tool_force_world_n != Vector3::zeros()
             && let Some(rb) = self.world.bodies.get_mut(self.robot.tool.body)
         {
