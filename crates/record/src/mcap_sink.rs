@@ -337,7 +337,13 @@ impl McapRecorder {
             .library(concat!("taskgram-record ", env!("CARGO_PKG_VERSION")))
             // Smaller than the default 768 KiB so that a killed run loses
             // at most this much (compressed, ~1 s of 1 kHz ticks).
-            .chunk_size(Some(256 * 1024));
+            .chunk_size(Some(256 * 1024))
+            // zstd's fastest level and no worker threads: the simulation runs beside this
+            // sink, and on a 2-core machine every instruction spent here slows it. Level 1
+            // against the default 3 costs 2.5 % more bytes; worker threads only add their
+            // hand-over to chunks this small (BENCHMARKS.md, "Recording's own work").
+            .compression_level(1)
+            .compression_threads(0);
         let writer = options
             .create(BufWriter::new(file))
             .map_err(|source| RecordError::Mcap {

@@ -246,6 +246,10 @@ impl RerunRecorder {
             .with_blueprint(blueprint())
             .save(path)
             .map_err(|e| error(e.to_string()))?;
+        // The run's timelines are simulated (`tick`, `sim_time`). rerun would also stamp every
+        // `log` call with the wall clock (`log_time`): a third index on those chunks, one the
+        // views do not use, and a file that differs from run to run of the same scenario.
+        rec.set_log_time_enabled(false);
         Ok(RerunRecorder {
             path: path.to_owned(),
             rec: Some(rec),
@@ -469,12 +473,16 @@ impl Recorder for RerunRecorder {
             // An object can be removed mid-run, and static data cannot be
             // cleared: its shapes are logged at time 0 instead.
             let is_static = body.kind == BodyKind::Link;
-            let log_shape = |path: EntityPath, shape: &dyn rerun::AsComponents| {
+            let log_shape = |path: EntityPath, shape: &[&dyn rerun::AsComponents; 2]| {
                 rec.log_with_static(path, is_static, shape)
             };
             for (i, shape) in body.shapes.iter().enumerate() {
                 let shape_path = body_path.join(&path_of(&[&format!("shape_{i}")]));
-                log_shape(shape_path.clone(), &transform(&shape.body_from_shape)).map_err(err)?;
+                // The shape's placement and its geometry in one call: one chunk, not two.
+                let placement = transform(&shape.body_from_shape);
+                let log_shape = |path: EntityPath, geometry: &dyn rerun::AsComponents| {
+                    log_shape(path, &[&placement as &dyn rerun::AsComponents, geometry])
+                };
                 let result = match &shape.geometry {
                     Geometry::Box { half_extents_m } => log_shape(
                         shape_path,
@@ -581,6 +589,10 @@ impl Recorder for RerunRecorder {
             .map(|j| path_of(&["plots", "joints", j]))
             .collect();
         self.pending.joints_rad = vec![Vec::new(); self.joint_paths.len()];
+        // Hand the static scene to the file writer now. rerun's batcher would hold it until its
+        // next 200 ms (wall-clock) tick, which a run shorter than that never reaches: the scene
+        // was then encoded at the run's end, while the run waited for the file.
+        rec.flush_async().map_err(|e| self.error(e))?;
         Ok(())
     }
 

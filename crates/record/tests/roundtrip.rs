@@ -254,6 +254,43 @@ fn rrd_entities(path: &Path) -> (BTreeMap<String, (BTreeSet<String>, usize)>, bo
     (entities, blueprint)
 }
 
+/// The timelines that index the recording store's chunks (static chunks have none).
+fn rrd_timelines(path: &Path) -> BTreeSet<String> {
+    use re_log_encoding::DecoderApp;
+    use rerun::log::LogMsg;
+    let file = std::io::BufReader::new(std::fs::File::open(path).expect("open"));
+    let mut timelines = BTreeSet::new();
+    for msg in DecoderApp::decode_eager(file).expect("an rrd file") {
+        if let LogMsg::ArrowMsg(store_id, arrow) = msg.expect("decodes")
+            && store_id.kind() == rerun::StoreKind::Recording
+        {
+            let chunk = re_chunk::Chunk::from_arrow_msg(&arrow).expect("chunk");
+            timelines.extend(chunk.timelines().keys().map(|t| t.as_str().to_owned()));
+        }
+    }
+    timelines
+}
+
+#[test]
+fn rrd_times_are_the_simulated_ones_only() {
+    // rerun stamps `log` calls with the wall clock (`log_time`) unless told not to: the
+    // events, the task changes and the tool's path would then carry a time of day.
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("run.rrd");
+    let mut recorder = RerunRecorder::create(&path, "taskgram_test").expect("create");
+    synthetic::drive(&mut recorder, TICKS, DT_SECS, 10).expect("drive");
+    recorder
+        .finish(&synthetic::summary(TICKS, DT_SECS))
+        .expect("finish");
+    drop(recorder);
+    let timelines = rrd_timelines(&path);
+    assert_eq!(
+        timelines,
+        BTreeSet::from(["sim_time".to_owned(), "tick".to_owned()]),
+        "the recording's chunks are indexed by simulated time and tick only"
+    );
+}
+
 /// Entity path → the most points any logged version of its first line strip had.
 fn rrd_strip_points(path: &Path, prefix: &str) -> BTreeMap<String, usize> {
     use re_log_encoding::DecoderApp;
@@ -338,6 +375,7 @@ fn rrd_decodes_and_holds_the_entities() {
     has("/world", "ViewCoordinates");
     has("/world/links/base_link", "Transform3D");
     has("/world/links/base_link/shape_0", "Cylinders3D");
+    has("/world/links/base_link/shape_0", "Transform3D");
     has("/world/links/upper_arm/shape_0", "Capsules3D");
     has("/world/links/wrist/shape_0", "Ellipsoids3D");
     has("/world/links/tool_link/shape_0", "Mesh3D");

@@ -120,25 +120,32 @@ impl Sim {
     /// The world pose of every body of [`Sim::bodies`], in the same order: a link's is its own
     /// frame's, on whichever rapier body carries it.
     pub fn body_poses(&self) -> Vec<(String, Isometry3<f64>)> {
+        self.body_poses_by_name()
+            .map(|(name, pose)| (name.to_owned(), pose))
+            .collect()
+    }
+
+    /// [`Sim::body_poses`] with the names borrowed: what a recording reads on every logged
+    /// tick, without a string allocated per body.
+    pub fn body_poses_by_name(&self) -> impl Iterator<Item = (&str, Isometry3<f64>)> + '_ {
         self.robot
             .link_bodies
             .iter()
             .map(|link| {
                 // Most links are their body's own frame (every one unfused): called every
-                // tick, so no pose product for those.
+                // logged tick, so no pose product for those.
                 let pose = if link.frame.body_from_link == Isometry3::identity() {
                     self.body_pose(link.frame.body)
                 } else {
                     self.link_pose(&link.frame)
                 };
-                (link.name.clone(), pose)
+                (link.name.as_str(), pose)
             })
             .chain(
                 self.objects
                     .iter()
-                    .map(|(name, o)| (name.clone(), self.body_pose(o.body))),
+                    .map(|(name, o)| (name.as_str(), self.body_pose(o.body))),
             )
-            .collect()
     }
 }
 

@@ -267,7 +267,7 @@ fn sample(
     monitored: &[Monitored],
     active: Vec<String>,
 ) -> rec::TickSample {
-    let poses = sim.body_poses();
+    let poses: Vec<(&str, Isometry3<f64>)> = sim.body_poses_by_name().collect();
     rec::TickSample {
         tick: s.tick,
         time_secs: s.time_secs,
@@ -277,7 +277,7 @@ fn sample(
                 // By name: a removed object is gone from the sim's list.
                 poses
                     .iter()
-                    .find(|(name, _)| *name == body.name)
+                    .find(|(name, _)| *name == body.name.as_str())
                     .map(|(_, p)| pose(p))
             })
             .collect(),
