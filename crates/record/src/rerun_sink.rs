@@ -38,6 +38,12 @@
 //! into strips so that re-logging the open strip costs at most
 //! [`TOOL_PATH_STRIP_POINTS`] points, not the whole path so far.
 //!
+//! Every chunk costs rerun's file writer an encoding and an entry in the
+//! file's footer, and on a 2-core machine that work slows the run beside it
+//! (BENCHMARKS.md, "Recording's own work"): a shape's placement and geometry
+//! go in one call, and the static scene is handed on at `begin` rather than
+//! at the batcher's next wall-clock tick.
+//!
 //! A process killed mid-run loses what is buffered (at most one batch) on
 //! top of what rerun itself had not yet written; the MCAP file is the one
 //! that promises to be readable up to its last chunk.
