@@ -20,6 +20,15 @@ fn write_mcap(path: &Path, log_every: u64) -> Vec<taskgram_record::EventRecord> 
     events
 }
 
+/// The synthetic run recorded into an `.rrd` at `path`, every `log_every`th tick.
+fn write_rrd(path: &Path, log_every: u64) {
+    let mut recorder = RerunRecorder::create(path, "taskgram_test").expect("create");
+    synthetic::drive(&mut recorder, TICKS, DT_SECS, log_every).expect("drive");
+    recorder
+        .finish(&synthetic::summary(TICKS, DT_SECS))
+        .expect("finish");
+}
+
 /// Messages per topic, read with the mcap crate's message stream.
 fn messages_by_topic(bytes: &[u8]) -> BTreeMap<String, Vec<Vec<u8>>> {
     let mut by_topic: BTreeMap<String, Vec<Vec<u8>>> = BTreeMap::new();
@@ -277,12 +286,7 @@ fn rrd_times_are_the_simulated_ones_only() {
     // events, the task changes and the tool's path would then carry a time of day.
     let dir = tempfile::tempdir().expect("tempdir");
     let path = dir.path().join("run.rrd");
-    let mut recorder = RerunRecorder::create(&path, "taskgram_test").expect("create");
-    synthetic::drive(&mut recorder, TICKS, DT_SECS, 10).expect("drive");
-    recorder
-        .finish(&synthetic::summary(TICKS, DT_SECS))
-        .expect("finish");
-    drop(recorder);
+    write_rrd(&path, 10);
     let timelines = rrd_timelines(&path);
     assert_eq!(
         timelines,
@@ -354,12 +358,7 @@ fn rrd_tool_path_is_strips_that_join() {
 fn rrd_decodes_and_holds_the_entities() {
     let dir = tempfile::tempdir().expect("tempdir");
     let path = dir.path().join("run.rrd");
-    let mut recorder = RerunRecorder::create(&path, "taskgram_test").expect("create");
-    synthetic::drive(&mut recorder, TICKS, DT_SECS, 1).expect("drive");
-    recorder
-        .finish(&synthetic::summary(TICKS, DT_SECS))
-        .expect("finish");
-    drop(recorder);
+    write_rrd(&path, 1);
 
     let (entities, blueprint) = rrd_entities(&path);
     assert!(blueprint, "the blueprint is in the file");
