@@ -3,10 +3,17 @@
 //! Each tick is driven through `Run::tick_with` with the simulator's step done in its three
 //! stages (`Sim::begin_step`, `Sim::step_physics_only`, `Sim::finish_step`, exactly
 //! `Sim::step`), so rapier's step, the whole `Sim::step` and the executor's tick are measured
-//! from the same state, per phase of the run (the running tasks).
+//! in the same run, per phase of the run (the running tasks).
+//!
+//! A tick times one of the three parts only, in turn (tick `i` of round `r` the part
+//! `(i + r) mod 3`), so each measured interval holds one pair of clock reads, whichever part it
+//! is: timing all three in every tick put six clock reads (about 35 ns each on the project's
+//! VM) inside the executor's interval and one inside rapier's, which read as executor work.
+//! The run is deterministic, so over a multiple of three rounds every tick's state is measured
+//! once for each part, and the sums compare the same ticks.
 
 use std::io::Write;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use taskgram_exec::{NoRecorder, Run, RunOptions};
 
@@ -14,13 +21,35 @@ use super::table::Table;
 use super::{BenchConfig, SLIDE_TASK, Target, load, median, micros, other, write_error};
 use crate::InputError;
 
-/// Wall time of the parts of every tick of one phase of the run, µs per tick.
+/// The part of a tick one tick times.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Part {
+    /// rapier's step (`Sim::step_physics_only`).
+    Physics,
+    /// The whole `Sim::step`.
+    Sim,
+    /// The executor's whole tick.
+    Tick,
+}
+
+impl Part {
+    fn of(tick: u64, round: usize) -> Self {
+        match (tick + round as u64) % 3 {
+            0 => Self::Physics,
+            1 => Self::Sim,
+            _ => Self::Tick,
+        }
+    }
+}
+
+/// Wall time of the parts of the ticks of one phase of the run that timed them, µs per tick.
 #[derive(Default)]
 struct TickTimes {
     physics: Vec<f64>,
     sim: Vec<f64>,
     tick: Vec<f64>,
     contact_ticks: usize,
+    ticks: usize,
 }
 
 pub(super) fn section(
@@ -29,7 +58,8 @@ pub(super) fn section(
     progress: &mut dyn Write,
 ) -> Result<Vec<Target>, InputError> {
     let sc = load(&cfg.scenario)?;
-    let rounds = if cfg.quick { 1 } else { 5 };
+    // A multiple of three: every tick's state timed once per part in every three rounds.
+    let rounds = if cfg.quick { 3 } else { 6 };
     // Per phase (the running tasks' names), the parts of each tick, over all rounds.
     let mut phases: Vec<(String, TickTimes)> = Vec::new();
     let mut first = None;
@@ -53,40 +83,57 @@ pub(super) fn section(
             },
         );
         let mut ticks = 0u64;
+        let mut phase_index = None;
+        let mut last_running: Vec<String> = Vec::new();
         loop {
-            let phase = run.running_tasks().join(" ∥ ");
-            let mut physics = Duration::ZERO;
-            let mut sim_total = Duration::ZERO;
-            let t0 = Instant::now();
+            // The phase is looked up only when the running tasks change: no allocation in a
+            // tick's ordinary course, outside the timed parts as inside.
+            let running = run.running_tasks();
+            if phase_index.is_none() || running.iter().ne(last_running.iter()) {
+                last_running = running.iter().map(|s| (*s).to_string()).collect();
+                let phase = running.join(" ∥ ");
+                phase_index = Some(match phases.iter().position(|(p, _)| *p == phase) {
+                    Some(i) => i,
+                    None => {
+                        phases.push((phase, TickTimes::default()));
+                        phases.len() - 1
+                    }
+                });
+            }
+            let part = Part::of(ticks, round);
+            let mut inner = 0.0;
+            let t0 = (part == Part::Tick).then(Instant::now);
             let ended = run
                 .tick_with(&mut NoRecorder, &mut |sim| {
-                    let t1 = Instant::now();
+                    let t1 = (part == Part::Sim).then(Instant::now);
                     sim.begin_step();
-                    let t2 = Instant::now();
+                    let t2 = (part == Part::Physics).then(Instant::now);
                     sim.step_physics_only();
-                    physics = t2.elapsed();
+                    if let Some(t2) = t2 {
+                        inner = micros(t2.elapsed());
+                    }
                     sim.finish_step();
-                    sim_total = t1.elapsed();
+                    if let Some(t1) = t1 {
+                        inner = micros(t1.elapsed());
+                    }
                 })
                 .is_some();
-            let total = t0.elapsed();
+            let total = t0.map(|t0| micros(t0.elapsed()));
             if ended {
                 break;
             }
             ticks += 1;
-            let i = match phases.iter().position(|(p, _)| *p == phase) {
-                Some(i) => i,
-                None => {
-                    phases.push((phase, TickTimes::default()));
-                    phases.len() - 1
+            let t = &mut phases[phase_index.expect("set above")].1;
+            match (part, total) {
+                (Part::Tick, Some(total)) => t.tick.push(total),
+                (Part::Sim, _) => t.sim.push(inner),
+                _ => t.physics.push(inner),
+            }
+            if round == 0 {
+                t.ticks += 1;
+                if !run.sim().contacts().is_empty() {
+                    t.contact_ticks += 1;
                 }
-            };
-            let t = &mut phases[i].1;
-            t.physics.push(micros(physics));
-            t.sim.push(micros(sim_total));
-            t.tick.push(micros(total));
-            if !run.sim().contacts().is_empty() {
-                t.contact_ticks += 1;
             }
         }
         first.get_or_insert((
@@ -105,7 +152,7 @@ pub(super) fn section(
         trace.join(" ")
     )
     .map_err(write_error)?;
-    writeln!(out, "Timed inside each real tick: rapier's step (`Sim::step_physics_only`), `Sim::step` (+ servo update, kinematics, sensing), the executor's tick (`Run::tick`: + predicates, servos, interpreter, checker, stats). Sums over all ticks of the phase in all rounds; medians per tick in parentheses.\n").map_err(write_error)?;
+    writeln!(out, "Timed inside each real tick: rapier's step (`Sim::step_physics_only`), `Sim::step` (+ servo update, kinematics, sensing), the executor's tick (`Run::tick`: + predicates, servos, interpreter, checker, stats). Each tick times one of the three parts, in turn from tick to tick and round to round, so each interval holds one pair of clock reads; over the rounds every tick is timed for each part alike. Sums over the ticks of the phase that timed the part; medians per tick in parentheses.\n").map_err(write_error)?;
     let mut table = Table::start(
         out,
         &[
@@ -123,14 +170,13 @@ pub(super) fn section(
     for (phase, t) in &mut phases {
         let (p, s, k) = (sum(&t.physics), sum(&t.sim), sum(&t.tick));
         all = (all.0 + p, all.1 + s, all.2 + k);
-        let n = t.tick.len();
         table.row([
             if phase.is_empty() {
                 "(none)".to_string()
             } else {
                 phase.clone()
             },
-            format!("{} / {n}", t.contact_ticks),
+            format!("{} / {}", t.contact_ticks, t.ticks),
             format!("{:.1} ({:.1})", p / 1e3, median(&mut t.physics)),
             format!("{:.1} ({:.1})", s / 1e3, median(&mut t.sim)),
             format!("{:.1} ({:.1})", k / 1e3, median(&mut t.tick)),
