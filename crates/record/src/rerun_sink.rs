@@ -5,15 +5,15 @@
 //! | path | archetype | when |
 //! | --- | --- | --- |
 //! | `world` | `ViewCoordinates` (right-handed, z up) | static |
-//! | `world/links/<link>`, `world/objects/<object>` | `Transform3D` (world from body) | every logged tick; a recursive `Clear` when the body leaves the world |
+//! | `world/links/<link>`, `world/objects/<object>` | `Transform3D` (world from body) | every logged tick it moved (the first always; a body that does not move, the table, has one row); a recursive `Clear` when the body leaves the world |
 //! | `…/<body>/shape_<i>` | `Transform3D` (body from shape) + `Boxes3D` / `Ellipsoids3D` / `Cylinders3D` / `Capsules3D` / `Mesh3D` (a plane is a thin box) | static for links; at time 0 for objects, which a `remove` fault can clear |
-//! | `world/tool` | `Transform3D` (world from tool) | every logged tick |
+//! | `world/tool` | `Transform3D` (world from tool) | every logged tick it moved |
 //! | `world/tool/label` | `Points3D` labelled with the active tasks | when they change |
 //! | `world/tool_path/<k>` | `LineStrips3D`: strip `k` of the tool's path, at most [`TOOL_PATH_STRIP_POINTS`] points, each strip starting where the previous ended | the open strip every [`TOOL_PATH_EVERY_SECS`], and when it is full or the run ends |
 //! | `world/wrist_force` | `Arrows3D` of the world-frame force at the tool, [`FORCE_ARROW_M_PER_N`] | every logged tick |
-//! | `plots/force/{x,y,z}` | `Scalars`, world-frame force in N | every logged tick |
+//! | `plots/force` | `Scalars`: the world-frame force in N, three series (`SeriesLines` names `x`, `y`, `z` in red, green, blue; static) | every logged tick |
 //! | `plots/margin/<predicate>` | `Scalars`, the predicate's margin | every logged tick it is monitored |
-//! | `plots/joints/<joint>` | `Scalars`, joint position in rad | every logged tick |
+//! | `plots/joints` | `Scalars`: the joint positions in rad, one series per joint of the header, in its order (`SeriesLines` names: the joints', static) | every logged tick |
 //! | `events` | `TextLog`, failures at level ERROR | every trace event |
 //! | `active_task` | `StateChange` (the active tasks, outermost first) | when they change |
 //! | `program_graph` | `GraphEdges` (directed) and `GraphNodes` (ids, labels, positions) of the header's [`ProgramGraph`](crate::ProgramGraph) | static |
@@ -39,10 +39,13 @@
 //! [`TOOL_PATH_STRIP_POINTS`] points, not the whole path so far.
 //!
 //! Every chunk costs rerun's file writer an encoding and an entry in the
-//! file's footer, and on a 2-core machine that work slows the run beside it
-//! (BENCHMARKS.md, "Recording's own work"): a shape's placement and geometry
-//! go in one call, and the static scene is handed on at `begin` rather than
-//! at the batcher's next wall-clock tick.
+//! file's footer, and each row its index columns (a row id and two times),
+//! and on a 2-core machine that work slows the run beside it (BENCHMARKS.md,
+//! "Recording's own work"): a shape's placement and geometry go in one call,
+//! the static scene is handed on at `begin` rather than at the batcher's next
+//! wall-clock tick, the force and the joints are one entity each with a
+//! series per axis or joint, and a body's transform gets a row only when it
+//! moved since its last row (rerun shows the latest row at every time).
 //!
 //! A process killed mid-run loses what is buffered (at most one batch) on
 //! top of what rerun itself had not yet written; the MCAP file is the one
@@ -86,6 +89,12 @@ pub const BATCH_SECS: f64 = 10.0;
 pub const TIMELINE_SIM_TIME: &str = "sim_time";
 /// The timeline of control ticks.
 pub const TIMELINE_TICK: &str = "tick";
+/// The force plot's series colours, x, y, z.
+pub const FORCE_AXIS_COLORS: [[u8; 3]; 3] = [[220, 50, 50], [40, 160, 60], [50, 90, 220]];
+/// The force plot's entity: a series per world axis.
+pub const PLOT_FORCE: &str = "plots/force";
+/// The joints' plot entity: a series per joint.
+pub const PLOT_JOINTS: &str = "plots/joints";
 /// The entity of the program's graph.
 pub const PROGRAM_GRAPH: &str = "program_graph";
 /// A node of the program's graph while its task runs.
@@ -107,8 +116,10 @@ pub struct RerunRecorder {
     transform_paths: Vec<EntityPath>,
     /// Per body of the header: it has left the world and its entity is cleared.
     removed: Vec<bool>,
-    force_paths: [EntityPath; 3],
-    joint_paths: Vec<EntityPath>,
+    /// Per path of `transform_paths`: the last pose it got a row for, as logged (f32).
+    last_pose: Vec<Option<([f32; 3], [f32; 4])>>,
+    /// Joints of the header: the number of series of `plots/joints`.
+    joint_count: usize,
     /// Index into `pending.margins` by predicate name.
     margin_index: HashMap<String, usize>,
     pending: Pending,
@@ -127,13 +138,16 @@ pub struct RerunRecorder {
 struct Pending {
     ticks: Vec<i64>,
     times_secs: Vec<f64>,
-    /// Indexed like `RerunRecorder::transform_paths`.
+    /// Indexed like `RerunRecorder::transform_paths`: the poses of the ticks the body
+    /// moved at, and those ticks' rows of `ticks`.
     translations_m: Vec<Vec<[f32; 3]>>,
     rotations_xyzw: Vec<Vec<[f32; 4]>>,
+    pose_rows: Vec<Vec<usize>>,
     tool_m: Vec<[f32; 3]>,
-    force_world_n: Vec<[f64; 3]>,
-    /// One per joint of the header.
-    joints_rad: Vec<Vec<f64>>,
+    /// Three per row.
+    force_world_n: Vec<f64>,
+    /// `RerunRecorder::joint_count` per row.
+    joints_rad: Vec<f64>,
     /// A predicate is monitored only while its task runs, so each has its own times.
     margins: Vec<Series>,
 }
@@ -145,9 +159,10 @@ impl Pending {
         self.times_secs.clear();
         self.translations_m.iter_mut().for_each(Vec::clear);
         self.rotations_xyzw.iter_mut().for_each(Vec::clear);
+        self.pose_rows.iter_mut().for_each(Vec::clear);
         self.tool_m.clear();
         self.force_world_n.clear();
-        self.joints_rad.iter_mut().for_each(Vec::clear);
+        self.joints_rad.clear();
         for series in &mut self.margins {
             series.ticks.clear();
             series.times_secs.clear();
@@ -221,8 +236,8 @@ impl RerunRecorder {
             rec: Some(rec),
             transform_paths: Vec::new(),
             removed: Vec::new(),
-            force_paths: ["x", "y", "z"].map(|axis| path_of(&["plots", "force", axis])),
-            joint_paths: Vec::new(),
+            last_pose: Vec::new(),
+            joint_count: 0,
             margin_index: HashMap::new(),
             pending: Pending::default(),
             tool_strip_m: Vec::new(),
@@ -277,53 +292,71 @@ impl RerunRecorder {
         };
         let p = &mut self.pending;
         if !p.ticks.is_empty() {
-            let ticks = rerun::TimeColumn::new_sequence(TIMELINE_TICK, p.ticks.drain(..));
-            let times =
-                rerun::TimeColumn::new_duration_secs(TIMELINE_SIM_TIME, p.times_secs.drain(..));
+            let ticks = rerun::TimeColumn::new_sequence(TIMELINE_TICK, p.ticks.iter().copied());
+            let times = rerun::TimeColumn::new_duration_secs(
+                TIMELINE_SIM_TIME,
+                p.times_secs.iter().copied(),
+            );
             let index = || [ticks.clone(), times.clone()];
-            for ((entity, translations), rotations) in self
+            for (((entity, translations), rotations), rows) in self
                 .transform_paths
                 .iter()
                 .zip(&mut p.translations_m)
                 .zip(&mut p.rotations_xyzw)
+                .zip(&mut p.pose_rows)
             {
                 if translations.is_empty() {
-                    continue; // a body removed from the world
+                    continue; // a body that did not move, or one removed from the world
                 }
+                // A body that moved at every buffered tick shares the batch's times.
+                let own_index = (rows.len() != p.ticks.len()).then(|| {
+                    [
+                        rerun::TimeColumn::new_sequence(
+                            TIMELINE_TICK,
+                            rows.iter().map(|&r| p.ticks[r]),
+                        ),
+                        rerun::TimeColumn::new_duration_secs(
+                            TIMELINE_SIM_TIME,
+                            rows.iter().map(|&r| p.times_secs[r]),
+                        ),
+                    ]
+                });
+                rows.clear();
                 let columns = rerun::Transform3D::update_fields()
                     .with_many_translation(translations.drain(..))
                     .with_many_quaternion(rotations.drain(..).map(rerun::Quaternion::from_xyzw))
                     .columns_of_unit_batches()
                     .map_err(|e| err(&e))?;
-                rec.send_columns(entity.clone(), index(), columns)
+                rec.send_columns(entity.clone(), own_index.unwrap_or_else(index), columns)
                     .map_err(|e| err(&e))?;
             }
             let arrows = rerun::Arrows3D::update_fields()
                 .with_vectors(
                     p.force_world_n
-                        .iter()
-                        .map(|f| f32x3(*f).map(|x| x * FORCE_ARROW_M_PER_N)),
+                        .chunks_exact(3)
+                        .map(|f| f32x3([f[0], f[1], f[2]]).map(|x| x * FORCE_ARROW_M_PER_N)),
                 )
                 .with_origins(p.tool_m.drain(..))
                 .columns_of_unit_batches()
                 .map_err(|e| err(&e))?;
             rec.send_columns("world/wrist_force", index(), arrows)
                 .map_err(|e| err(&e))?;
-            for (axis, entity) in self.force_paths.iter().enumerate() {
-                let columns = rerun::Scalars::new(p.force_world_n.iter().map(|f| f[axis]))
-                    .columns_of_unit_batches()
+            // One row of three scalars (x, y, z) per tick, and one of a scalar per joint.
+            let rows = p.ticks.len();
+            let force = rerun::Scalars::new(p.force_world_n.drain(..))
+                .columns(std::iter::repeat_n(3, rows))
+                .map_err(|e| err(&e))?;
+            rec.send_columns(PLOT_FORCE, index(), force)
+                .map_err(|e| err(&e))?;
+            if self.joint_count > 0 {
+                let joints = rerun::Scalars::new(p.joints_rad.drain(..))
+                    .columns(std::iter::repeat_n(self.joint_count, rows))
                     .map_err(|e| err(&e))?;
-                rec.send_columns(entity.clone(), index(), columns)
+                rec.send_columns(PLOT_JOINTS, index(), joints)
                     .map_err(|e| err(&e))?;
             }
-            p.force_world_n.clear();
-            for (entity, values) in self.joint_paths.iter().zip(&mut p.joints_rad) {
-                let columns = rerun::Scalars::new(values.drain(..))
-                    .columns_of_unit_batches()
-                    .map_err(|e| err(&e))?;
-                rec.send_columns(entity.clone(), index(), columns)
-                    .map_err(|e| err(&e))?;
-            }
+            p.ticks.clear();
+            p.times_secs.clear();
         }
         for series in &mut p.margins {
             if series.ticks.is_empty() {
@@ -542,19 +575,33 @@ impl Recorder for RerunRecorder {
             &rerun::Arrows3D::update_fields().with_colors([rerun::Color::from_rgb(230, 60, 40)]),
         )
         .map_err(err)?;
+        // The plots' series are named once; every row then holds one scalar per series.
+        rec.log_static(
+            PLOT_FORCE,
+            // x, y, z in red, green and blue, as the viewer draws the world's axes.
+            &rerun::SeriesLines::new()
+                .with_names(["x", "y", "z"])
+                .with_colors(FORCE_AXIS_COLORS.map(rgb)),
+        )
+        .map_err(err)?;
+        if !header.joint_names.is_empty() {
+            rec.log_static(
+                PLOT_JOINTS,
+                &rerun::SeriesLines::new()
+                    .with_names(header.joint_names.iter().map(String::as_str)),
+            )
+            .map_err(err)?;
+        }
         self.log_program_graph(&header.program_graph)?;
         self.removed = vec![false; body_paths.len()];
         let mut transform_paths = body_paths;
         transform_paths.push(path_of(&["world", "tool"]));
         self.pending.translations_m = vec![Vec::new(); transform_paths.len()];
         self.pending.rotations_xyzw = vec![Vec::new(); transform_paths.len()];
+        self.pending.pose_rows = vec![Vec::new(); transform_paths.len()];
+        self.last_pose = vec![None; transform_paths.len()];
         self.transform_paths = transform_paths;
-        self.joint_paths = header
-            .joint_names
-            .iter()
-            .map(|j| path_of(&["plots", "joints", j]))
-            .collect();
-        self.pending.joints_rad = vec![Vec::new(); self.joint_paths.len()];
+        self.joint_count = header.joint_names.len();
         // Hand the static scene to the file writer now. rerun's batcher would hold it until its
         // next 200 ms (wall-clock) tick, which a run shorter than that never reaches: the scene
         // was then encoded at the run's end, while the run waited for the file.
@@ -605,24 +652,42 @@ impl Recorder for RerunRecorder {
             }
         }
         let p = &mut self.pending;
+        let row = p.ticks.len();
         p.ticks.push(sample.tick as i64);
         p.times_secs.push(sample.time_secs);
         let poses = sample.body_poses.iter().map(Option::as_ref);
         let poses = poses.chain([Some(&sample.tool_pose)]);
-        for ((pose, translations), rotations) in
-            poses.zip(&mut p.translations_m).zip(&mut p.rotations_xyzw)
-        {
+        let buffers = p
+            .translations_m
+            .iter_mut()
+            .zip(&mut p.rotations_xyzw)
+            .zip(&mut p.pose_rows)
+            .zip(&mut self.last_pose);
+        for (pose, (((translations, rotations), rows), last)) in poses.zip(buffers) {
             if let Some(pose) = pose {
-                translations.push(f32x3(pose.translation));
-                rotations.push(pose.rotation_xyzw.map(|x| x as f32));
+                let logged = (
+                    f32x3(pose.translation),
+                    pose.rotation_xyzw.map(|x| x as f32),
+                );
+                // Unmoved since its last row (as logged, in f32): rerun shows that row.
+                if *last != Some(logged) {
+                    *last = Some(logged);
+                    translations.push(logged.0);
+                    rotations.push(logged.1);
+                    rows.push(row);
+                }
             }
         }
         let tool_m = f32x3(sample.tool_pose.translation);
         p.tool_m.push(tool_m);
-        p.force_world_n.push(sample.force_world_n);
-        for (values, value) in p.joints_rad.iter_mut().zip(&sample.joint_positions_rad) {
-            values.push(*value);
-        }
+        p.force_world_n.extend(sample.force_world_n);
+        // A row per tick of exactly one scalar per joint, whatever the sample holds.
+        let joints = sample.joint_positions_rad.iter().copied();
+        p.joints_rad.extend(
+            joints
+                .chain(std::iter::repeat(f64::NAN))
+                .take(self.joint_count),
+        );
         for predicate in &sample.predicates {
             let i = match self.margin_index.get(predicate.name.as_str()) {
                 Some(&i) => i,

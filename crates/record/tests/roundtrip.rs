@@ -209,7 +209,7 @@ fn dropped_recorders_finish_their_files() {
         entities["/world/tool"].1, 50,
         "every buffered tick is in the file"
     );
-    assert_eq!(entities["/plots/force/z"].1, 50);
+    assert_eq!(entities["/plots/force"].1, 50);
 }
 
 #[test]
@@ -384,9 +384,11 @@ fn rrd_decodes_and_holds_the_entities() {
     has("/world/tool/label", "Points3D");
     has("/world/tool_path/0", "LineStrips3D");
     has("/world/wrist_force", "Arrows3D");
-    has("/plots/force/z", "Scalars");
+    has("/plots/force", "Scalars");
+    has("/plots/force", "SeriesLines");
     has("/plots/margin/G_Approach", "Scalars");
-    has("/plots/joints/joint_1", "Scalars");
+    has("/plots/joints", "Scalars");
+    has("/plots/joints", "SeriesLines");
     has("/events", "TextLog");
     has("/active_task", "StateChange");
     has("/run/program", "TextDocument");
@@ -510,5 +512,91 @@ fn a_body_removed_mid_run_leaves_both_files_consistent() {
         entities["/world/tool"].1 as u64, TICKS,
         "the tool keeps its own column"
     );
-    assert_eq!(entities["/plots/force/z"].1 as u64, TICKS);
+    assert_eq!(entities["/plots/force"].1 as u64, TICKS);
+}
+
+/// The scalars of `entity`'s `Scalars` rows, in tick order, and its series' names.
+fn rrd_series(path: &Path, entity: &str) -> (Vec<(i64, Vec<f64>)>, Vec<String>) {
+    use re_log_encoding::DecoderApp;
+    use rerun::log::LogMsg;
+    let scalars = rerun::Scalars::descriptor_scalars().component;
+    let names = rerun::SeriesLines::descriptor_names().component;
+    let file = std::io::BufReader::new(std::fs::File::open(path).expect("open"));
+    let (mut rows, mut series) = (Vec::new(), Vec::new());
+    for msg in DecoderApp::decode_eager(file).expect("an rrd file") {
+        let LogMsg::ArrowMsg(store_id, arrow) = msg.expect("decodes") else {
+            continue;
+        };
+        let chunk = re_chunk::Chunk::from_arrow_msg(&arrow).expect("chunk");
+        if store_id.kind() != rerun::StoreKind::Recording || chunk.entity_path() != &entity.into() {
+            continue;
+        }
+        for row in chunk.iter_slices::<String>(names) {
+            series = row.iter().map(ToString::to_string).collect();
+        }
+        let ticks = chunk.iter_component_indices(re_chunk::TimelineName::from("tick"), scalars);
+        for ((t, _), values) in ticks.zip(chunk.iter_slices::<f64>(scalars)) {
+            rows.push((t.as_i64(), values.to_vec()));
+        }
+    }
+    rows.sort_by_key(|(t, _)| *t);
+    (rows, series)
+}
+
+#[test]
+fn rrd_plots_hold_a_series_per_force_axis_and_per_joint() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("run.rrd");
+    write_rrd(&path, 1);
+    let header = synthetic::header(DT_SECS);
+    let (force, axes) = rrd_series(&path, "/plots/force");
+    assert_eq!(axes, ["x", "y", "z"]);
+    assert_eq!(force.len() as u64, TICKS);
+    let (joints, names) = rrd_series(&path, "/plots/joints");
+    assert_eq!(names, header.joint_names);
+    assert_eq!(joints.len() as u64, TICKS);
+    for tick in [0, 1, 137, TICKS - 1] {
+        let sample = synthetic::sample(tick, DT_SECS);
+        let (t, f) = &force[tick as usize];
+        assert_eq!(*t as u64, tick);
+        assert_eq!(f.as_slice(), sample.force_world_n.as_slice(), "tick {tick}");
+        let (t, q) = &joints[tick as usize];
+        assert_eq!(*t as u64, tick);
+        assert_eq!(q, &sample.joint_positions_rad, "tick {tick}");
+    }
+}
+
+#[test]
+fn rrd_has_a_transform_row_only_when_a_body_moved() {
+    const MOVED_AT: u64 = 200;
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("run.rrd");
+    let header = synthetic::header(DT_SECS);
+    let still = header.bodies.len() - 1;
+    let still_path = format!("/world/objects/{}", header.bodies[still].name);
+    let mut recorder = RerunRecorder::create(&path, "taskgram_test").expect("create");
+    recorder.begin(&header).expect("begin");
+    let parked = synthetic::sample(0, DT_SECS).body_poses[still];
+    for tick in 0..TICKS {
+        let mut sample = synthetic::sample(tick, DT_SECS);
+        // It stands still, then is moved once (a `move` fault) and stands there.
+        if tick < MOVED_AT {
+            sample.body_poses[still] = parked;
+        } else {
+            sample.body_poses[still] = synthetic::sample(MOVED_AT, DT_SECS).body_poses[still];
+        }
+        recorder.tick(&sample).expect("tick");
+    }
+    recorder
+        .finish(&synthetic::summary(TICKS, DT_SECS))
+        .expect("finish");
+    let (entities, _) = rrd_entities(&path);
+    assert_eq!(
+        entities[&still_path].1, 2,
+        "its first pose and where it was moved to"
+    );
+    assert_eq!(
+        entities["/world/tool"].1 as u64, TICKS,
+        "the tool moves every tick"
+    );
 }

@@ -169,7 +169,8 @@ fn a_recorded_run_reads_back_with_its_trace() {
         "/world/objects/table",
         "/world/wrist_force",
         "/events",
-        "/plots/force/z",
+        "/plots/force",
+        "/plots/joints",
     ] {
         assert!(entities.contains(e), "no entity `{e}` in {entities:?}");
     }
