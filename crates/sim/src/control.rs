@@ -141,6 +141,10 @@ pub(crate) struct Controller {
     limits: Vec<Option<[f64; 2]>>,
     /// The servo update's per-joint vectors, kept between ticks.
     pub(crate) scratch: ServoScratch,
+    /// Hand rapier every joint's limit constraint in every step, as it would build them by
+    /// itself, instead of only those that can act (`limit_can_act`): the reference the tests
+    /// compare the results of the two with.
+    pub(crate) every_limit_constraint: bool,
 }
 
 /// The per-joint vectors of one servo update ([`Sim::apply_commands`]), [`Sim::joint_names`]
@@ -175,6 +179,7 @@ impl Controller {
             max_velocity: joints.iter().map(|j| j.max_velocity).collect(),
             limits: joints.iter().map(|j| j.limits).collect(),
             scratch: ServoScratch::default(),
+            every_limit_constraint: false,
         }
     }
 }

@@ -41,6 +41,10 @@ pub(crate) struct ActuatedJoint {
     pub(crate) dof: usize,
     pub(crate) prismatic: bool,
     pub(crate) limits: Option<[f64; 2]>,
+    /// rapier's joint has position limits (the URDF loader gave it `limits`): the servo update
+    /// hands rapier their constraint only in the steps it can act in
+    /// ([`crate::control`]'s `limit_can_act`).
+    pub(crate) hard_limits: bool,
     pub(crate) max_velocity: f64,
     pub(crate) max_effort: f64,
     pub(crate) child_body: RigidBodyHandle,
@@ -305,6 +309,12 @@ impl RobotModel {
                 continue;
             };
             joint_handle.get_or_insert(handle);
+            let axis = if prismatic {
+                JointAxis::LinX
+            } else {
+                JointAxis::AngX
+            };
+            let hard_limits = link.joint.data.limit_axes.contains(axis.into());
             let limit = &joint.limit;
             let limits = (joint.joint_type != JointType::Continuous && limit.upper > limit.lower)
                 .then_some([limit.lower, limit.upper]);
@@ -314,6 +324,7 @@ impl RobotModel {
                 dof: link.assembly_id(),
                 prismatic,
                 limits,
+                hard_limits,
                 max_velocity: if limit.velocity > 0.0 {
                     limit.velocity
                 } else {
@@ -543,10 +554,16 @@ mod tests {
 
     /// The issue's `initial_joints = [0.0, -1.68, -1e308, …]`, with the range check of
     /// `initial_within_limits` bypassed: the configuration is set the way loading sets it.
-    /// At four substeps per step rapier panics in the first; at the default one it turns the
-    /// state into non-numbers instead, which a run reports as a divergence.
+    /// At four substeps per step, with every joint's limit constraint built as rapier builds
+    /// them by itself, rapier panics in the first (its motors clamp their target velocities to
+    /// bounds that have become non-numbers); at the default one substep it turns the state into
+    /// non-numbers instead, which a run reports as a divergence. (The servo update leaves out
+    /// the limit constraints that cannot act, `control::servo::limit_can_act`, and with them
+    /// that clamp: then rapier does not panic here either.)
     fn arm_started_at_minus_1e308() -> Sim {
-        arm_started_at_minus_1e308_with(Some(4))
+        let mut sim = arm_started_at_minus_1e308_with(Some(4));
+        sim.control.every_limit_constraint = true;
+        sim
     }
 
     fn arm_started_at_minus_1e308_with(substeps: Option<usize>) -> Sim {

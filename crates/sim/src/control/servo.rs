@@ -308,15 +308,30 @@ impl Sim {
                 self.robot.joints[i].target_vel = targets[i].1;
             }
         }
+        let dt32 = f32_of(dt);
         for (joint, &(target_pos, target_vel, max_effort)) in
             self.robot.joints.iter().zip(&*targets)
         {
             if let Some(link) = mb.link_mut(joint.link_id) {
                 let axis = joint.axis();
+                let target_vel = f32_of(target_vel);
+                if joint.hard_limits {
+                    let q = link.joint.coords()[joint.coord_index()];
+                    let data = &mut link.joint.data;
+                    let limits = data.limits[axis as usize];
+                    let margin = if joint.prismatic {
+                        LIMIT_CONSTRAINT_MARGIN_M
+                    } else {
+                        LIMIT_CONSTRAINT_MARGIN_RAD
+                    };
+                    let can_act = self.control.every_limit_constraint
+                        || limit_can_act([limits.min, limits.max], q, target_vel, dt32, margin);
+                    data.limit_axes.set(axis.into(), can_act);
+                }
                 link.joint.data.set_motor(
                     axis,
                     f32_of(target_pos),
-                    f32_of(target_vel),
+                    target_vel,
                     f32_of(stiffness),
                     f32_of(damping),
                 );
@@ -326,6 +341,36 @@ impl Sim {
             }
         }
     }
+}
+
+/// How far inside its position limits a revolute joint must be, rad, for the servo update to
+/// leave rapier's limit constraint out of the next step ([`limit_can_act`]).
+pub(crate) const LIMIT_CONSTRAINT_MARGIN_RAD: f32 = 0.05;
+/// The same for a prismatic joint, m.
+pub(crate) const LIMIT_CONSTRAINT_MARGIN_M: f32 = 0.005;
+
+/// Whether rapier's position-limit constraint of a joint at `q` (rapier's f32 coordinate) with
+/// the motor's `target_vel` can act in the coming step of `dt` s, `margin` inside `limits`.
+///
+/// rapier builds that constraint in every step (an LU solve with the multibody's mass matrix,
+/// and a row in every solver iteration), but it pushes only on a joint already past a limit
+/// (its impulse bounds are zero otherwise), and it clamps the motor's target velocity to what
+/// reaches the limit in one step. A joint more than `margin` inside both limits whose target
+/// velocity moves it less than half the margin in the step is neither, in any substep, unless
+/// it moves faster than `margin / (2 dt)` (25 rad/s or 2.5 m/s at 1 kHz) against its motor's
+/// target: then the constraint is left out, and the step's result is the same to the bit.
+/// Otherwise, and for a coordinate that is not a number, it stays.
+pub(crate) fn limit_can_act(
+    limits: [f32; 2],
+    q: f32,
+    target_vel: f32,
+    dt: f32,
+    margin: f32,
+) -> bool {
+    let [lower, upper] = limits;
+    let well_inside = lower + margin <= q && q + margin <= upper;
+    let slow = target_vel.abs() * dt <= 0.5 * margin;
+    !(well_inside && slow)
 }
 
 /// The next servo target of a gripper joint at `q` going to `goal` (rad or m): in free motion a
@@ -351,4 +396,119 @@ fn gripper_target(
     let from = target.max(q - lag).min(q + lag);
     let max_step = max_velocity * dt;
     from + (goal - from).max(-max_step).min(max_step)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{LIMIT_CONSTRAINT_MARGIN_RAD, limit_can_act};
+    use crate::{RobotSpec, Sim, WorldSpec};
+    use std::path::Path;
+
+    const DT: f32 = 0.001;
+    const M: f32 = LIMIT_CONSTRAINT_MARGIN_RAD;
+
+    #[test]
+    fn a_limit_can_act_near_it_past_it_or_at_speed_and_not_well_inside() {
+        let limits = [-1.0, 1.0];
+        assert!(!limit_can_act(limits, 0.0, 0.0, DT, M));
+        assert!(
+            !limit_can_act(limits, 0.9, 3.0, DT, M),
+            "3 rad/s is 3 mrad a step"
+        );
+        assert!(limit_can_act(limits, 0.96, 0.0, DT, M), "inside the margin");
+        assert!(
+            limit_can_act(limits, -0.96, 0.0, DT, M),
+            "the lower one too"
+        );
+        assert!(limit_can_act(limits, 1.2, 0.0, DT, M), "past it");
+        assert!(limit_can_act(limits, 0.0, 30.0, DT, M), "a step of 30 mrad");
+        assert!(limit_can_act(limits, f32::NAN, 0.0, DT, M));
+        assert!(limit_can_act(limits, 0.0, f32::NAN, DT, M));
+        assert!(
+            limit_can_act([0.0, 0.08], 0.04, 0.0, DT, M),
+            "a range under two margins"
+        );
+    }
+
+    fn gripper_arm() -> Sim {
+        let spec = WorldSpec::with_robot(RobotSpec::ur5e_gripper());
+        Sim::new(&spec, Path::new(".")).expect("the bundled world loads")
+    }
+
+    fn elbow(sim: &Sim) -> usize {
+        let names = sim.joint_names();
+        names
+            .iter()
+            .position(|n| n == "elbow_joint")
+            .expect("the UR5e has an elbow")
+    }
+
+    /// Whether rapier's joint `j` has its limit constraint this step.
+    fn limit_on(sim: &Sim, j: usize) -> bool {
+        let joint = &sim.robot.joints[j];
+        let link = sim
+            .multibody()
+            .link(joint.link_id)
+            .expect("the joint's link");
+        link.joint.data.limit_axes.contains(joint.axis().into())
+    }
+
+    /// Joint positions after each of `steps` steps: the elbow driven at 2 rad/s towards its
+    /// lower limit (the servo's soft limit stops it short), the gripper opened to its fingers'
+    /// limits, then closed on nothing. With the elbow's and the fingers' limit constraints at
+    /// the last step and, halfway, with the fingers open.
+    fn drive_into_limits(every: bool, steps: usize) -> (Vec<Vec<f64>>, [bool; 2], [bool; 2]) {
+        let mut sim = gripper_arm();
+        sim.control.every_limit_constraint = every;
+        let e = elbow(&sim);
+        let finger = sim
+            .robot
+            .joints
+            .iter()
+            .position(|j| j.is_finger && j.hard_limits);
+        let finger = finger.expect("a finger with limits");
+        let mut qd = vec![0.0; sim.joint_names().len()];
+        qd[e] = -2.0;
+        sim.command_joint_velocities(&qd).expect("one per joint");
+        sim.open_gripper(20.0).expect("it has a gripper");
+        let mut out = Vec::with_capacity(steps);
+        let mut open = [false; 2];
+        for step in 0..steps {
+            if step == steps / 2 {
+                open = [limit_on(&sim, e), limit_on(&sim, finger)];
+                sim.command_gripper(0.0, 20.0).expect("closes");
+            }
+            sim.step();
+            out.push(sim.joint_positions());
+        }
+        (out, open, [limit_on(&sim, e), limit_on(&sim, finger)])
+    }
+
+    #[test]
+    fn leaving_out_the_limits_that_cannot_act_changes_no_bit() {
+        const STEPS: usize = 3000;
+        let (lazy, lazy_open, lazy_end) = drive_into_limits(false, STEPS);
+        let (every, every_open, every_end) = drive_into_limits(true, STEPS);
+        for (step, (a, b)) in lazy.iter().zip(&every).enumerate() {
+            let same = a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
+            assert!(same, "step {step}: {a:?} against {b:?}");
+        }
+        // Both kinds were exercised: the elbow, far from its limits, without its constraint;
+        // an open finger, at its limit, with it.
+        assert_eq!(every_open, [true, true]);
+        assert_eq!(every_end, [true, true]);
+        assert_eq!(
+            lazy_open,
+            [false, true],
+            "elbow and finger, the gripper open"
+        );
+        assert!(!lazy_end[0], "the elbow stopped short of its limit");
+        let sim = gripper_arm();
+        let [lower, _] = sim.joint_limits()[elbow(&sim)].expect("the elbow has limits");
+        let last = lazy[STEPS - 1][elbow(&sim)];
+        assert!(
+            last > lower + f64::from(LIMIT_CONSTRAINT_MARGIN_RAD),
+            "{last} against {lower}"
+        );
+    }
 }
