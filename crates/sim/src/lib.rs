@@ -170,6 +170,7 @@ mod robot;
 mod sensing;
 mod sim;
 mod spec;
+mod speculative;
 pub mod srdf;
 mod urdf;
 mod world;

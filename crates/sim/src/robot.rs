@@ -185,7 +185,8 @@ impl RobotModel {
             collider_blueprint: ColliderBuilder::default()
                 .density(0.0)
                 .friction(f32_of(DEFAULT_FRICTION))
-                .friction_combine_rule(CoefficientCombineRule::Min),
+                .friction_combine_rule(CoefficientCombineRule::Min)
+                .active_hooks(crate::speculative::HOOKS),
             rigid_body_blueprint: RigidBodyBuilder::dynamic().can_sleep(false),
             ..UrdfLoaderOptions::default()
         };

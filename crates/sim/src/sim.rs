@@ -48,6 +48,9 @@ pub struct Sim {
     pub(crate) object_torques: Vec<(RigidBodyHandle, Vector3<f64>)>,
     /// Set when rapier panicked inside a step ([`Sim::try_step`]): the world is lost.
     pub(crate) failure: Option<(u64, String)>,
+    /// Hand rapier's solver every speculative contact, inert or not (`speculative.rs`): the
+    /// reference the tests compare the hook's results with.
+    pub(crate) every_speculative_contact: bool,
     /// What relative mesh files of objects added later are resolved against: `Sim::new`'s.
     pub(crate) base_dir: PathBuf,
 }
@@ -127,6 +130,7 @@ impl Sim {
             tool_force_world_n: Vector3::zeros(),
             object_torques: Vec::new(),
             failure: None,
+            every_speculative_contact: false,
             base_dir: base_dir.to_path_buf(),
         };
         sim.set_gravity_compensation(true);
@@ -154,7 +158,7 @@ impl Sim {
     /// A panic inside rapier propagates; [`Sim::try_step`] is the guarded step a run uses.
     pub fn step(&mut self) {
         self.before_physics();
-        self.world.step();
+        self.physics_step();
         self.after_physics();
     }
 
@@ -165,8 +169,8 @@ impl Sim {
     pub fn try_step(&mut self) -> Result<(), SimError> {
         if self.failure.is_none() {
             self.before_physics();
-            let world = &mut self.world;
-            match guard::guarded(|| world.step()) {
+            let (world, every) = (&mut self.world, self.every_speculative_contact);
+            match guard::guarded(|| step_world(world, every)) {
                 Ok(()) => {
                     self.after_physics();
                     return Ok(());
@@ -252,6 +256,11 @@ impl Sim {
 
     // ----- internals -----
 
+    /// rapier's step, with the solver's inert speculative contacts left out (`speculative.rs`).
+    fn physics_step(&mut self) {
+        step_world(&mut self.world, self.every_speculative_contact);
+    }
+
     pub(crate) fn body_pose(&self, body: RigidBodyHandle) -> Isometry3<f64> {
         self.world
             .bodies
@@ -267,7 +276,7 @@ impl Sim {
     pub(crate) fn refresh_queries(&mut self) {
         let dt = self.world.integration_parameters.dt;
         self.world.integration_parameters.dt = 0.0;
-        self.world.step();
+        self.physics_step();
         self.world.integration_parameters.dt = dt;
     }
 }
@@ -294,6 +303,19 @@ impl Sim {
     /// For measuring what [`Sim::step`]'s control and sensing cost on top of rapier; a
     /// simulation driven this way alone has stale readings.
     pub fn step_physics_only(&mut self) {
-        self.world.step();
+        self.physics_step();
     }
+}
+
+/// One rapier step of `world`, through the hook that leaves inert speculative contacts out of
+/// the solve (`speculative.rs`), unless `every_speculative_contact`.
+fn step_world(world: &mut PhysicsWorld, every_speculative_contact: bool) {
+    if every_speculative_contact {
+        world.step();
+        return;
+    }
+    let hooks = crate::speculative::InertContacts {
+        dt: world.integration_parameters.dt,
+    };
+    world.step_with_events(&hooks, &());
 }

@@ -122,7 +122,8 @@ impl Sim {
         let body = self.world.bodies.insert(builder.pose(pose));
         let mut collider = ColliderBuilder::new(shape)
             .friction(f32_of(friction))
-            .friction_combine_rule(CoefficientCombineRule::Min);
+            .friction_combine_rule(CoefficientCombineRule::Min)
+            .active_hooks(crate::speculative::HOOKS);
         if matches!(spec.shape, ShapeSpec::Cylinder { .. }) {
             // Rapier's cylinder axis is y; the spec's is the object's z.
             collider = collider.rotation(rapier3d::math::Vector::X * std::f32::consts::FRAC_PI_2);
