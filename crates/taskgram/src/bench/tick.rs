@@ -167,6 +167,8 @@ pub(super) fn section(
     )?;
     let sum = |xs: &[f64]| xs.iter().sum::<f64>();
     let mut all = (0.0, 0.0, 0.0);
+    // The run's last look at the running tasks (none, as it ends) times nothing.
+    phases.retain(|(_, t)| t.ticks > 0);
     for (phase, t) in &mut phases {
         let (p, s, k) = (sum(&t.physics), sum(&t.sim), sum(&t.tick));
         all = (all.0 + p, all.1 + s, all.2 + k);
