@@ -34,7 +34,9 @@ pub(super) fn section(
 ) -> Result<Vec<Target>, InputError> {
     let sc = load(&cfg.scenario)?;
     let dir = scratch_dir()?;
-    let rounds = if cfg.quick { 1 } else { 5 };
+    // Nine: a run lasts a tenth of a second here, and this machine's speed moves by 1.5×
+    // within minutes; the median of nine rounds' ratios moves less than that of five.
+    let rounds = if cfg.quick { 1 } else { 9 };
     let mut walls = vec![Vec::new(); VARIANTS.len()];
     let mut sizes = vec![(0u64, 0u64); VARIANTS.len()];
     let mut sim_secs = 0.0;
