@@ -8,9 +8,11 @@
 //! solves with the multibody's mass matrix and three rows in every solver iteration, with
 //! impulses that stay zero. [`InertContacts`] drops such a point before the solver sees it when
 //! it is more than [`INERT_GAP_M`] apart, stays so at twice its approach speed over the step,
-//! and has no impulse to warm-start from (rapier marks it new: its last impulse is zero), so
-//! the solve is the same without it. The narrow phase is untouched: the manifold keeps the
-//! point, and the next step judges it again.
+//! and has no impulse to warm-start from (rapier marks it new: its last impulse is zero): its
+//! rows could not have pushed, so the solve is the same without them, up to the order in which
+//! the solver applies the other rows (its colouring and batches depend on which rows there are;
+//! BENCHMARKS.md, "Constraints that cannot act"). The narrow phase is untouched: the manifold
+//! keeps the point, and the next step judges it again.
 
 use rapier3d::dynamics::RigidBodySet;
 use rapier3d::geometry::{ContactId, NEW_CONTACT_BIT, SolverContact};
