@@ -204,6 +204,20 @@ pub(super) fn section(
         )
         .map_err(write_error)?;
     }
+    // The same in absolute terms: what our part of a tick costs, whatever the physics costs.
+    let count = |f: fn(&TickTimes) -> usize| phases.iter().map(|(_, t)| f(t)).sum::<usize>();
+    let mean = |total: f64, n: usize| if n == 0 { f64::NAN } else { total / n as f64 };
+    let physics = mean(all.0, count(|t| t.physics.len()));
+    let sim = mean(all.1, count(|t| t.sim.len()));
+    let tick = mean(all.2, count(|t| t.tick.len()));
+    writeln!(
+        out,
+        "our part of a tick, whole run: {:.2} µs a tick (the simulator's servo update and sensing {:.2}, the executor's predicates, servos, interpreter and checks {:.2}), against rapier's step of {physics:.2} µs",
+        tick - physics,
+        sim - physics,
+        tick - sim,
+    )
+    .map_err(write_error)?;
     let ratio = all.2 / all.0;
     Ok(vec![Target {
         what: "executor tick over the bare rapier step, figure 1, whole run".into(),
