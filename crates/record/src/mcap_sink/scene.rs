@@ -89,16 +89,8 @@ fn add_shape(entity: &mut fg::SceneEntity, shape: &Shape, color: fg::Color) {
         Geometry::Cylinder {
             radius_m: r,
             half_height_m: h,
-        } => {
-            entity.cylinders.push(fg::CylinderPrimitive {
-                pose: Some(fg_pose(pose)),
-                size: size(2.0 * r, 2.0 * r, 2.0 * h),
-                bottom_scale: 1.0,
-                top_scale: 1.0,
-                color: Some(color),
-            });
         }
-        Geometry::Capsule {
+        | Geometry::Capsule {
             radius_m: r,
             half_height_m: h,
         } => {
@@ -109,12 +101,15 @@ fn add_shape(entity: &mut fg::SceneEntity, shape: &Shape, color: fg::Color) {
                 top_scale: 1.0,
                 color: Some(color),
             });
-            for dz in [-h, *h] {
-                entity.spheres.push(fg::SpherePrimitive {
-                    pose: Some(fg_pose(&offset_along_z(pose, dz))),
-                    size: size(2.0 * r, 2.0 * r, 2.0 * r),
-                    color: Some(color),
-                });
+            // A capsule's ends: a sphere at each end of its cylinder.
+            if matches!(shape.geometry, Geometry::Capsule { .. }) {
+                for dz in [-h, *h] {
+                    entity.spheres.push(fg::SpherePrimitive {
+                        pose: Some(fg_pose(&offset_along_z(pose, dz))),
+                        size: size(2.0 * r, 2.0 * r, 2.0 * r),
+                        color: Some(color),
+                    });
+                }
             }
         }
         Geometry::Mesh {
