@@ -62,7 +62,12 @@ pub(crate) struct ActuatedJoint {
 
 impl ActuatedJoint {
     pub(crate) fn axis(&self) -> JointAxis {
-        if self.prismatic {
+        Self::axis_of(self.prismatic)
+    }
+
+    /// The axis rapier's joint moves along: x, linear for a prismatic joint, angular otherwise.
+    fn axis_of(prismatic: bool) -> JointAxis {
+        if prismatic {
             JointAxis::LinX
         } else {
             JointAxis::AngX
@@ -310,11 +315,7 @@ impl RobotModel {
                 continue;
             };
             joint_handle.get_or_insert(handle);
-            let axis = if prismatic {
-                JointAxis::LinX
-            } else {
-                JointAxis::AngX
-            };
+            let axis = ActuatedJoint::axis_of(prismatic);
             let hard_limits = link.joint.data.limit_axes.contains(axis.into());
             let limit = &joint.limit;
             let limits = (joint.joint_type != JointType::Continuous && limit.upper > limit.lower)
