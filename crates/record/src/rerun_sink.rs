@@ -19,7 +19,7 @@
 //! | `program_graph` | `GraphEdges` (directed) and `GraphNodes` (ids, labels, positions) of the header's [`ProgramGraph`](crate::ProgramGraph) | static |
 //! | `program_graph` | `GraphNodes` colours: the labels of the active tasks' nodes in [`ACTIVE_NODE_COLOR`] | when the active tasks change |
 //! | `program_graph/active` | `GraphNodes`: a dot of [`ACTIVE_NODE_COLOR`] over each active node (same id, no label); none when idle | when the active tasks change |
-//! | `run/program`, `run/files/<name>`, `run/summary` | `TextDocument` | static / at the end |
+//! | `run/program`, `run/files/<path>`, `run/summary` | `TextDocument`; a file under the path the scenario names it by, a part per component (`run/files/../../robots/arm/arm.urdf`) | static / at the end |
 //!
 //! The blueprint (sent first in the file) opens a 3D view of `world` with the
 //! program's graph under it, beside the force plot, the margin plot, the
@@ -147,6 +147,24 @@ impl std::fmt::Debug for RerunRecorder {
 fn path_of(parts: &[&str]) -> EntityPath {
     // Parts are escaped, so a name with `/` or spaces stays one part.
     EntityPath::new(parts.iter().map(|p| EntityPathPart::new(*p)).collect())
+}
+
+/// `run/files/…` for an attached file, one entity part per component of its name (the path
+/// the scenario wrote, relative to it: `../../robots/arm/arm.urdf`), so that the viewer lists
+/// the files as a tree, not as one part with its slashes escaped. `.` and empty components
+/// (`./a`, `a//b`) are left out; `..` stays a part of its own.
+fn attachment_path(name: &str) -> EntityPath {
+    let parts = name
+        .split(['/', '\\'])
+        .filter(|c| !c.is_empty() && *c != ".")
+        .map(EntityPathPart::new);
+    EntityPath::new(
+        ["run", "files"]
+            .into_iter()
+            .map(EntityPathPart::new)
+            .chain(parts)
+            .collect(),
+    )
 }
 
 fn rgb(c: [u8; 3]) -> rerun::Color {
@@ -408,7 +426,7 @@ impl Recorder for RerunRecorder {
         .map_err(err)?;
         for (name, contents) in &header.attachments {
             rec.log_static(
-                path_of(&["run", "files", name]),
+                attachment_path(name),
                 &rerun::TextDocument::new(contents.clone()),
             )
             .map_err(err)?;
@@ -657,5 +675,32 @@ impl Drop for RerunRecorder {
                 properties: Vec::new(),
             });
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::attachment_path;
+
+    #[test]
+    fn an_attached_file_is_a_tree_of_its_path_components() {
+        assert_eq!(
+            attachment_path("../../robots/ur5e_probe/ur5e_probe.urdf").to_string(),
+            "/run/files/../../robots/ur5e_probe/ur5e_probe.urdf"
+        );
+        assert_eq!(
+            attachment_path("../../robots/ur5e_probe/ur5e_probe.urdf").len(),
+            7
+        );
+        assert_eq!(
+            attachment_path("nominal.toml").to_string(),
+            "/run/files/nominal.toml"
+        );
+        assert_eq!(
+            attachment_path("./fixture//hole.urdf").to_string(),
+            "/run/files/fixture/hole.urdf"
+        );
+        // A name with a space stays one part (rerun escapes the space).
+        assert_eq!(attachment_path("my cell.toml").len(), 3);
     }
 }

@@ -171,6 +171,11 @@ fn a_recorded_run_reads_back_with_its_trace() {
         "/events",
         "/plots/force",
         "/plots/joints",
+        // The files the run was built from, each a tree of the path the scenario wrote.
+        "/run/files/q-push.toml",
+        "/run/files/fig1.task",
+        "/run/files/../../robots/ur5e_probe/ur5e_probe.urdf",
+        "/run/files/../../robots/ur5e_probe/ur5e_probe.srdf",
     ] {
         assert!(entities.contains(e), "no entity `{e}` in {entities:?}");
     }
