@@ -211,7 +211,7 @@ pub(super) fn section(
     }
     writeln!(
         out,
-        "\ntarget: at least 20× real time at the default; force and tool height (z of the tool point; the table top is z = 0) after the first 0.5 s of C_{SLIDE_TASK}; bundled scenarios: every scenario under {} run once at each setting",
+        "\ntarget: at least 20× real time at the default; force and tool height (z of the tool point; the table top is z = 0) from 0.5 s into C_{SLIDE_TASK} to its end, the probe's meeting the wall included (a window that ends before the wall is quieter, BENCHMARKS.md § Solver settings); bundled scenarios: every scenario under {} run once at each setting",
         cfg.programs_dir.display()
     )
     .map_err(write_error)?;
