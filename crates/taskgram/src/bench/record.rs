@@ -27,6 +27,36 @@ fn kib(bytes: u64) -> String {
     }
 }
 
+/// Ticks a run of `ticks` logs at every `n`th: its start, then every `n`th tick.
+fn logged_ticks(ticks: u64, n: u64) -> f64 {
+    #[allow(clippy::cast_precision_loss)]
+    let logged = (1 + ticks / n) as f64;
+    logged
+}
+
+/// The extra wall time of recording as `a + b × logged ticks`, solved per round from the two
+/// recorded variants against the unrecorded run of the same round: the medians of `a` (ms a
+/// run) and `b` (µs a logged tick). `None` without rounds or with equal logging rates.
+fn cost_split(walls: &[Vec<f64>], ticks: u64) -> Option<(f64, f64)> {
+    let (Some(n1), Some(n2)) = (VARIANTS[1].1, VARIANTS[2].1) else {
+        return None;
+    };
+    let (l1, l2) = (logged_ticks(ticks, n1), logged_ticks(ticks, n2));
+    if walls[0].is_empty() || l1 == l2 {
+        return None;
+    }
+    let (mut a, mut b): (Vec<f64>, Vec<f64>) = walls[0]
+        .iter()
+        .zip(&walls[1])
+        .zip(&walls[2])
+        .map(|((off, w1), w2)| {
+            let per_tick = ((w2 - off) - (w1 - off)) / (l2 - l1);
+            ((w1 - off) - per_tick * l1, per_tick)
+        })
+        .unzip();
+    Some((median(&mut a) * 1e3, median(&mut b) * 1e6))
+}
+
 pub(super) fn section(
     cfg: &BenchConfig,
     out: &mut dyn Write,
@@ -40,6 +70,7 @@ pub(super) fn section(
     let mut walls = vec![Vec::new(); VARIANTS.len()];
     let mut sizes = vec![(0u64, 0u64); VARIANTS.len()];
     let mut sim_secs = 0.0;
+    let mut ticks = 0;
     for round in 0..rounds {
         for (v, (name, log_every)) in VARIANTS.iter().enumerate() {
             let _ = writeln!(progress, "[record] round {}/{rounds}: {name}", round + 1);
@@ -64,6 +95,7 @@ pub(super) fn section(
                 }
             };
             sim_secs = r.sim_secs;
+            ticks = r.report.ticks;
             walls[v].push(r.wall_secs);
         }
     }
@@ -109,6 +141,15 @@ pub(super) fn section(
         "\nrecording at the default (`--log-every 10`) against off, median of the rounds' ratios: {default_ratio:.2}× (target: at most 1.1×)"
     )
     .map_err(write_error)?;
+    // What recording costs a run and what it costs a logged tick, from the two logging rates
+    // in the same rounds: the extra wall time of each is a + b × (the ticks it logged).
+    if let Some((per_run_ms, per_tick_us)) = cost_split(&walls, ticks) {
+        writeln!(
+            out,
+            "recording's cost, split by the two logging rates side by side: {per_run_ms:.1} ms a run (mostly closing the files: rerun's last chunks and footer, the MCAP summary; opening them is not timed) and {per_tick_us:.2} µs a logged tick"
+        )
+        .map_err(write_error)?;
+    }
     let factor = sim_secs / base;
     Ok(vec![
         Target {
@@ -124,4 +165,29 @@ pub(super) fn section(
             met: default_ratio <= 1.1,
         },
     ])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{cost_split, logged_ticks};
+
+    #[test]
+    fn the_cost_split_recovers_a_cost_per_run_and_per_logged_tick() {
+        // 8,683 ticks log 869 at every 10th and 8,684 at every tick.
+        assert_eq!(logged_ticks(8683, 10), 869.0);
+        assert_eq!(logged_ticks(8683, 1), 8684.0);
+        // Three rounds of a run that costs 12 ms a file and 4 µs a logged tick, on a machine
+        // whose speed moves from round to round (the unrecorded run 0.10, 0.15, 0.12 s).
+        let (a, b) = (0.012, 4e-6);
+        let off = [0.10, 0.15, 0.12];
+        let walls = vec![
+            off.to_vec(),
+            off.iter().map(|o| o + a + b * 869.0).collect(),
+            off.iter().map(|o| o + a + b * 8684.0).collect(),
+        ];
+        let (per_run_ms, per_tick_us) = cost_split(&walls, 8683).unwrap();
+        assert!((per_run_ms - 12.0).abs() < 1e-9, "{per_run_ms}");
+        assert!((per_tick_us - 4.0).abs() < 1e-9, "{per_tick_us}");
+        assert_eq!(cost_split(&[vec![], vec![], vec![]], 8683), None);
+    }
 }
