@@ -14,6 +14,7 @@ mod graph;
 mod json_schemas;
 mod mutation;
 mod programs;
+mod readme;
 mod recording;
 mod suite;
 mod verify;
