@@ -226,10 +226,10 @@ Exit status: 0; 2 for a code taskgram does not have (with the closest codes)."
     #[command(after_help = test::MERGE_HELP)]
     Merge(test::MergeArgs),
     /// Measure, side by side in one run: the executor's tick against the bare physics step,
-    /// recording on against off, the vendor arms (the Panda against its setting before issue
-    /// 19), the real-time factor by solver iterations, analysis scaling and peak memory (the
-    /// figures of BENCHMARKS.md), then the figures with targets in one table. Build with
-    /// --release.
+    /// recording on against off (and its cost a run and a logged tick), the vendor arms (the
+    /// Panda against its setting before issue 19), the real-time factor by solver iterations,
+    /// analysis scaling and peak memory (the figures of BENCHMARKS.md), then the figures with
+    /// targets in one table. Build with --release.
     #[command(
         after_help = "Run from the repository root:\n  cargo run --release -p taskgram -- bench\n  \
 taskgram bench --only tick --only analysis\n\n\
