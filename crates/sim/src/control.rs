@@ -143,7 +143,8 @@ pub(crate) struct Controller {
     pub(crate) scratch: ServoScratch,
     /// Hand rapier every joint's limit constraint in every step, as it would build them by
     /// itself, instead of only those that can act (`limit_can_act`): the reference the tests
-    /// compare the results of the two with.
+    /// compare the results of the two with. Tests only: a build has no such switch.
+    #[cfg(test)]
     pub(crate) every_limit_constraint: bool,
 }
 
@@ -179,8 +180,18 @@ impl Controller {
             max_velocity: joints.iter().map(|j| j.max_velocity).collect(),
             limits: joints.iter().map(|j| j.limits).collect(),
             scratch: ServoScratch::default(),
+            #[cfg(test)]
             every_limit_constraint: false,
         }
+    }
+
+    /// Whether a test asked for every limit constraint (`every_limit_constraint`); never
+    /// outside the tests.
+    pub(crate) fn every_limit_constraint(&self) -> bool {
+        #[cfg(test)]
+        return self.every_limit_constraint;
+        #[cfg(not(test))]
+        false
     }
 }
 

@@ -49,7 +49,9 @@ pub struct Sim {
     /// Set when rapier panicked inside a step ([`Sim::try_step`]): the world is lost.
     pub(crate) failure: Option<(u64, String)>,
     /// Hand rapier's solver every speculative contact, inert or not (`speculative.rs`): the
-    /// reference the tests compare the hook's results with.
+    /// reference the tests compare the hook's results with. Tests only: a build has no such
+    /// switch.
+    #[cfg(test)]
     pub(crate) every_speculative_contact: bool,
     /// What relative mesh files of objects added later are resolved against: `Sim::new`'s.
     pub(crate) base_dir: PathBuf,
@@ -130,6 +132,7 @@ impl Sim {
             tool_force_world_n: Vector3::zeros(),
             object_torques: Vec::new(),
             failure: None,
+            #[cfg(test)]
             every_speculative_contact: false,
             base_dir: base_dir.to_path_buf(),
         };
@@ -169,7 +172,8 @@ impl Sim {
     pub fn try_step(&mut self) -> Result<(), SimError> {
         if self.failure.is_none() {
             self.before_physics();
-            let (world, every) = (&mut self.world, self.every_speculative_contact);
+            let every = self.every_speculative_contact();
+            let world = &mut self.world;
             match guard::guarded(|| step_world(world, every)) {
                 Ok(()) => {
                     self.after_physics();
@@ -258,7 +262,17 @@ impl Sim {
 
     /// rapier's step, with the solver's inert speculative contacts left out (`speculative.rs`).
     fn physics_step(&mut self) {
-        step_world(&mut self.world, self.every_speculative_contact);
+        let every = self.every_speculative_contact();
+        step_world(&mut self.world, every);
+    }
+
+    /// Whether a test asked for every speculative contact (`every_speculative_contact`); never
+    /// outside the tests.
+    fn every_speculative_contact(&self) -> bool {
+        #[cfg(test)]
+        return self.every_speculative_contact;
+        #[cfg(not(test))]
+        false
     }
 
     pub(crate) fn body_pose(&self, body: RigidBodyHandle) -> Isometry3<f64> {

@@ -324,7 +324,7 @@ impl Sim {
                     } else {
                         LIMIT_CONSTRAINT_MARGIN_RAD
                     };
-                    let can_act = self.control.every_limit_constraint
+                    let can_act = self.control.every_limit_constraint()
                         || limit_can_act([limits.min, limits.max], q, target_vel, dt32, margin);
                     data.limit_axes.set(axis.into(), can_act);
                 }
