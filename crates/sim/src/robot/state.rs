@@ -192,21 +192,21 @@ impl Sim {
     ) {
         let point = tool_pose.translation.vector;
         let n = self.robot.joints.len();
-        if jacobian.shape() == (6, n) {
-            jacobian.fill(0.0);
-        } else {
+        if jacobian.shape() != (6, n) {
             *jacobian = DMatrix::zeros(6, n);
         }
+        // Every column is written: a joint off the chain to the tool moves it not at all.
         for (c, joint) in self.robot.joints.iter().enumerate() {
-            if !joint.on_tool_chain {
-                continue;
-            }
-            let frame = self.body_pose(joint.child_body) * joint.frame_in_child;
-            let axis = frame.rotation * Vector3::x();
-            let (linear, angular) = if joint.prismatic {
-                (axis, Vector3::zeros())
+            let (linear, angular) = if !joint.on_tool_chain {
+                (Vector3::zeros(), Vector3::zeros())
             } else {
-                (axis.cross(&(point - frame.translation.vector)), axis)
+                let frame = self.body_pose(joint.child_body) * joint.frame_in_child;
+                let axis = frame.rotation * Vector3::x();
+                if joint.prismatic {
+                    (axis, Vector3::zeros())
+                } else {
+                    (axis.cross(&(point - frame.translation.vector)), axis)
+                }
             };
             jacobian.fixed_view_mut::<3, 1>(0, c).copy_from(&linear);
             jacobian.fixed_view_mut::<3, 1>(3, c).copy_from(&angular);
