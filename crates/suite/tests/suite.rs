@@ -73,7 +73,141 @@ fn every_bundled_scenario_passes_and_figure_1_is_covered() {
         (c.outcome_points.realized, c.outcome_points.predicted),
         (7, 7)
     );
+    every_trace_a_scenario_readme_shows_is_realized(&report);
     bundled_suite_meets_every_point_and_a_sixth_of_the_traces(report);
+}
+
+/// `(a b)²` written out: `a b a b`.
+fn expand_repetitions(trace: &str) -> String {
+    const POWERS: [(char, usize); 8] = [
+        ('²', 2),
+        ('³', 3),
+        ('⁴', 4),
+        ('⁵', 5),
+        ('⁶', 6),
+        ('⁷', 7),
+        ('⁸', 8),
+        ('⁹', 9),
+    ];
+    let mut out = String::new();
+    let mut rest = trace;
+    while let Some(open) = rest.find('(') {
+        out.push_str(&rest[..open]);
+        let Some(close) = rest[open..].find(')').map(|c| open + c) else {
+            break;
+        };
+        let inner = &rest[open + 1..close];
+        let after = &rest[close + 1..];
+        let power = after
+            .chars()
+            .next()
+            .and_then(|c| POWERS.iter().find(|(p, _)| *p == c));
+        match power {
+            Some((p, n)) => {
+                out.push_str(&vec![inner; *n].join(" "));
+                rest = &after[p.len_utf8()..];
+            }
+            None => {
+                out.push_str(&rest[open..=close]);
+                rest = after;
+            }
+        }
+    }
+    out.push_str(rest);
+    out
+}
+
+/// Whether `shown` (a README's trace, `…` first for a trace shown by its end) is `realized`.
+fn shows(shown: &str, realized: &str) -> bool {
+    let shown = expand_repetitions(shown);
+    let shown: Vec<&str> = shown.split_whitespace().collect();
+    let realized: Vec<&str> = realized.split_whitespace().collect();
+    match shown.split_first() {
+        Some((&"…", end)) => realized.ends_with(end),
+        _ => realized == shown,
+    }
+}
+
+/// The scenario READMEs' tables name a scenario in their first cell (`` `nominal.toml` ``) and
+/// show the trace it realizes in a cell that starts with it in backticks (`` `C_P G_P …` ``, or
+/// `` `… C_push_in ¬I_insert` `` for its end): each such trace is the one the run realized.
+fn every_trace_a_scenario_readme_shows_is_realized(report: &TestReport) {
+    let mut checked = 0;
+    let mut wrong = Vec::new();
+    let mut dirs: Vec<PathBuf> = std::fs::read_dir(root().join("scenarios"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    dirs.sort();
+    for dir in dirs {
+        let Ok(readme) = std::fs::read_to_string(dir.join("README.md")) else {
+            continue;
+        };
+        let dir_name = dir.file_name().unwrap().to_string_lossy().into_owned();
+        for (n, line) in readme.lines().enumerate() {
+            let Some(rest) = line.strip_prefix("| `") else {
+                continue;
+            };
+            let Some((file, cells)) = rest.split_once("` |") else {
+                continue;
+            };
+            if !file.ends_with(".toml") {
+                continue;
+            }
+            let wanted = format!("{dir_name}/{file}");
+            let runs: Vec<&ScenarioResult> = report
+                .scenarios
+                .iter()
+                .filter(|r| r.path.replace('\\', "/").ends_with(&wanted) && r.variant.is_none())
+                .collect();
+            let place = format!("scenarios/{dir_name}/README.md:{}", n + 1);
+            let [run] = runs[..] else {
+                wrong.push(format!("{place}: `{file}` is not one run of the suite"));
+                continue;
+            };
+            for cell in cells.split('|') {
+                let Some(quoted) = cell.trim().strip_prefix('`') else {
+                    continue;
+                };
+                let Some((trace, _)) = quoted.split_once('`') else {
+                    continue;
+                };
+                let first = trace.trim_start_matches(['…', ' ', '(']);
+                if !(first.starts_with("C_") || first.starts_with("G_") || first.starts_with("¬I_"))
+                {
+                    continue;
+                }
+                checked += 1;
+                if !shows(trace, &run.trace()) {
+                    wrong.push(format!(
+                        "{place}: `{file}` shows `{trace}`, realizes `{}`",
+                        run.trace()
+                    ));
+                }
+            }
+        }
+    }
+    assert!(wrong.is_empty(), "{}", wrong.join("\n"));
+    // The bundled READMEs show some sixty traces; a table whose form changed would show none.
+    assert!(
+        checked >= 60,
+        "only {checked} traces found in the scenario READMEs"
+    );
+}
+
+#[test]
+fn a_readme_trace_may_repeat_a_part_and_show_only_the_end() {
+    assert_eq!(expand_repetitions("(a b)² c"), "a b a b c");
+    assert_eq!(expand_repetitions("(a)³"), "a a a");
+    assert_eq!(expand_repetitions("x (not a power) y"), "x (not a power) y");
+    assert!(shows("… C_turn ¬I_turn", "C_grip G_grip C_turn ¬I_turn"));
+    assert!(!shows("… C_turn ¬I_turn", "C_grip G_grip C_turn G_turn"));
+    assert!(shows("C_P ¬I_P", "C_P ¬I_P"));
+    assert!(!shows("C_P", "C_P ¬I_P"));
+    assert!(shows(
+        "(C_step G_step ¬in_hole searching)² C_step",
+        "C_step G_step ¬in_hole searching C_step G_step ¬in_hole searching C_step"
+    ));
 }
 
 fn requirement(spec: &str) -> Requirement {
