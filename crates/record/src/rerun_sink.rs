@@ -154,17 +154,12 @@ fn path_of(parts: &[&str]) -> EntityPath {
 /// the files as a tree, not as one part with its slashes escaped. `.` and empty components
 /// (`./a`, `a//b`) are left out; `..` stays a part of its own.
 fn attachment_path(name: &str) -> EntityPath {
-    let parts = name
-        .split(['/', '\\'])
-        .filter(|c| !c.is_empty() && *c != ".")
-        .map(EntityPathPart::new);
-    EntityPath::new(
-        ["run", "files"]
-            .into_iter()
-            .map(EntityPathPart::new)
-            .chain(parts)
-            .collect(),
-    )
+    let mut parts = vec!["run", "files"];
+    parts.extend(
+        name.split(['/', '\\'])
+            .filter(|c| !c.is_empty() && *c != "."),
+    );
+    path_of(&parts)
 }
 
 fn rgb(c: [u8; 3]) -> rerun::Color {

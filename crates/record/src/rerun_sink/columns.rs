@@ -47,6 +47,17 @@ impl Pending {
     }
 }
 
+/// The two time columns of a chunk's rows: the `tick` and `sim_time` timelines.
+fn time_index(
+    ticks: impl IntoIterator<Item = i64>,
+    times_secs: impl IntoIterator<Item = f64>,
+) -> [rerun::TimeColumn; 2] {
+    [
+        rerun::TimeColumn::new_sequence(TIMELINE_TICK, ticks),
+        rerun::TimeColumn::new_duration_secs(TIMELINE_SIM_TIME, times_secs),
+    ]
+}
+
 pub(super) struct Series {
     pub(super) path: EntityPath,
     pub(super) ticks: Vec<i64>,
@@ -73,12 +84,8 @@ impl RerunRecorder {
         };
         let p = &mut self.pending;
         if !p.ticks.is_empty() {
-            let ticks = rerun::TimeColumn::new_sequence(TIMELINE_TICK, p.ticks.iter().copied());
-            let times = rerun::TimeColumn::new_duration_secs(
-                TIMELINE_SIM_TIME,
-                p.times_secs.iter().copied(),
-            );
-            let index = || [ticks.clone(), times.clone()];
+            let batch_index = time_index(p.ticks.iter().copied(), p.times_secs.iter().copied());
+            let index = || batch_index.clone();
             for (((entity, translations), rotations), rows) in self
                 .transform_paths
                 .iter()
@@ -91,16 +98,10 @@ impl RerunRecorder {
                 }
                 // A body that moved at every buffered tick shares the batch's times.
                 let own_index = (rows.len() != p.ticks.len()).then(|| {
-                    [
-                        rerun::TimeColumn::new_sequence(
-                            TIMELINE_TICK,
-                            rows.iter().map(|&r| p.ticks[r]),
-                        ),
-                        rerun::TimeColumn::new_duration_secs(
-                            TIMELINE_SIM_TIME,
-                            rows.iter().map(|&r| p.times_secs[r]),
-                        ),
-                    ]
+                    time_index(
+                        rows.iter().map(|&r| p.ticks[r]),
+                        rows.iter().map(|&r| p.times_secs[r]),
+                    )
                 });
                 rows.clear();
                 let columns = rerun::Transform3D::update_fields()
@@ -143,13 +144,7 @@ impl RerunRecorder {
             if series.ticks.is_empty() {
                 continue;
             }
-            let index = [
-                rerun::TimeColumn::new_sequence(TIMELINE_TICK, series.ticks.drain(..)),
-                rerun::TimeColumn::new_duration_secs(
-                    TIMELINE_SIM_TIME,
-                    series.times_secs.drain(..),
-                ),
-            ];
+            let index = time_index(series.ticks.drain(..), series.times_secs.drain(..));
             let columns = rerun::Scalars::new(series.values.drain(..))
                 .columns_of_unit_batches()
                 .map_err(|e| err(&e))?;

@@ -118,16 +118,16 @@ pub(super) fn section(
                     }
                 })
                 .is_some();
-            let total = t0.map(|t0| micros(t0.elapsed()));
+            let total = t0.map_or(0.0, |t0| micros(t0.elapsed()));
             if ended {
                 break;
             }
             ticks += 1;
             let t = &mut phases[phase_index.expect("set above")].1;
-            match (part, total) {
-                (Part::Tick, Some(total)) => t.tick.push(total),
-                (Part::Sim, _) => t.sim.push(inner),
-                _ => t.physics.push(inner),
+            match part {
+                Part::Tick => t.tick.push(total),
+                Part::Sim => t.sim.push(inner),
+                Part::Physics => t.physics.push(inner),
             }
             if round == 0 {
                 t.ticks += 1;
