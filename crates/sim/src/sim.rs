@@ -172,9 +172,7 @@ impl Sim {
     pub fn try_step(&mut self) -> Result<(), SimError> {
         if self.failure.is_none() {
             self.before_physics();
-            let every = self.every_speculative_contact();
-            let world = &mut self.world;
-            match guard::guarded(|| step_world(world, every)) {
+            match guard::guarded(|| self.physics_step()) {
                 Ok(()) => {
                     self.after_physics();
                     return Ok(());
